@@ -90,7 +90,7 @@ def test_held_start_right_foot_on_the_ground_left_foot_in_the_air():
     np.testing.assert_allclose(air_mass(env), m0, rtol=0.02)
     assert abs(env.data.qpos[0] - x0) < 1e-3 and abs(env.data.qpos[1] - z0) < 1e-3 and abs(env.data.qpos[2] - pitch0) < 1e-3
     assert forces[:, 0].max() == 0.0  # left foot in the air
-    assert 0.2 * mass * g < forces[:, 1].min() and forces[:, 1].max() < mass * g  # right foot: part of the weight
+    assert 0.1 * mass * g < forces[:, 1].min() and forces[:, 1].max() < mass * g  # right foot: part of the weight
     toe = env.data.site_xpos[[env.model.site(f"toe_{leg}").id for leg in ("left", "right")], 0]
     assert toe[0] > toe[1] + 0.2  # left leg forward
 
@@ -239,15 +239,20 @@ def test_reset_restores_everything_same_seed_same_episode_on_one_instance():
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-def walk(name, seed):
+def walk(name, seed, seconds=4.0):
+    """`name`'s metrics over `seconds` after release, and the front (left) foot's first touchdown
+    after release (s; inf if none)."""
     env = BipedWalkEnv()
     policy = make_baseline("PAM/BipedWalk-v0", name)
     observation, _ = env.reset(seed=seed)
-    for _ in range(1000):
+    first_front = np.inf
+    for _ in range(round((env.hold_s + seconds) / env.control_dt)):
         observation, _, terminated, _, info = env.step(policy.predict(observation)[0])
+        if info["released"] and info["stance"][0] and first_front == np.inf:
+            first_front = env.time - env.hold_s
         if terminated:
             break
-    return info["metrics"]
+    return {**info["metrics"], "first_front_touchdown_s": first_front}
 
 
 def test_slip_takes_three_steps_forward():
@@ -256,7 +261,12 @@ def test_slip_takes_three_steps_forward():
 
 
 @pytest.mark.slow
-def test_slip_takes_three_steps_in_8_of_10_unseen_seeds():
-    """Issue 8: >= 3 steps (alternating touchdowns with forward progress) before any fall in
-    >= 8 of 10 seeded trials; seeds 10-19 were not used to choose the robot's numbers."""
-    assert sum(walk("slip", seed)["steps"] >= 3 for seed in range(10, 20)) >= 8
+def test_slip_walks_from_the_papers_start_in_8_of_10_unseen_seeds():
+    """Issue 8: >= 3 steps (alternating touchdowns with forward progress) before any fall in >= 8
+    of 10 seeded trials, and its aim, 10 s without a fall, in >= 8 of 10 too; the front foot,
+    released in the air, lands after a swing (>= 0.15 s), never at once (the start that falls
+    backwards). Seeds 100-109 were not used to choose the robot's numbers (seeds 0-39 were)."""
+    runs = [walk("slip", seed, seconds=10.0) for seed in range(100, 110)]
+    assert sum(m["steps"] >= 3 for m in runs) >= 8
+    assert sum(not m["fell"] for m in runs) >= 8
+    assert min(m["first_front_touchdown_s"] for m in runs) >= 0.15

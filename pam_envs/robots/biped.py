@@ -131,8 +131,11 @@ class BipedParams:
     # 1 holds the front leg forward) and their spring is soft (K ~ r^2 / l0); same search
     range_contraction: tuple = (0.117, 0.117, 0.28, 0.28, 0.28, 0.28)
     # m, assumed: the hands hold the body this far below the height where the back (right) foot
-    # just touches in the start pose, so that foot is loaded and the front one in the air (000 §5.1)
-    hold_press: float = 0.0061  # m, assumed (see above); same search
+    # just touches in the start pose, so that foot is loaded (16-35 N) and the front one 9-14 mm in
+    # the air (000 §5.1). Swept 3-6.1 mm on seeds 0-39 (issue 8 note, session 4): the search's 6.1
+    # mm left the front foot 7-8.5 mm up in 1 start in 10, which lands 60 ms after release and
+    # falls backwards
+    hold_press: float = 0.004
 
     @property
     def leg_lengths(self) -> tuple[float, float, float]:
