@@ -19,6 +19,7 @@ PAPER = {"speed_mps": 0.26, "gait_cycle_s": 1.574, "stance_s": 0.853, "swing_s":
 PAPER_OFF = {"gait_cycle_s": 1.456, "stance_s": 0.745, "swing_s": 0.711, "double_support_s": 0.040}
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
 WEIGHT = 12 * 9.81  # N, 000 §3.1
+DURATIONS = ("gait_cycle_s", "stance_s", "swing_s", "double_support_s")
 
 
 def run(name, seed, steps):
@@ -84,8 +85,14 @@ def main():
         cells = {}
         for name in names:
             values = np.array([m[key] for m in results[name]])
+            if key in DURATIONS:  # 0 in a trial without that phase: averaged over the trials with it
+                values = values[values > 0]
+            if not values.size:
+                cells[name] = "none"
+                continue
             mean, low, high = mean_ci(values, rng)
-            cells[name] = f"{mean:.3f} [{low:.3f}, {high:.3f}] ({values.min():.3f}-{values.max():.3f})"
+            count = f"; {values.size} trials" if key in DURATIONS else ""
+            cells[name] = f"{mean:.3f} [{low:.3f}, {high:.3f}] ({values.min():.3f}-{values.max():.3f}{count})"
         print(f"| {key} | {PAPER.get(key, '')} | {cells['slip']} | {PAPER_OFF.get(key, '')} | {cells['slip_off']} |")
     print("\nFig. 12, slip - slip_off per seed (paired): mean [95 % bootstrap CI]")
     for key in ("grf_com_angle_mean_deg", "grf_com_angle_var_deg2", "grf_com_angle_max_deg"):
