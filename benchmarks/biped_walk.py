@@ -1,6 +1,7 @@
 """PAM/BipedWalk-v0 benchmark: throughput beside native actuators and Walker2d-v5, the walking
-statistics of `slip` and `slip_off` beside 000_a7f91e9dbb803bb7.txt §6, and the Fig. 10 / Fig. 12
-plots (docs/results/biped_walk_grf.png, biped_walk_grf_com_angle.png).
+statistics of `slip` and `slip_off` beside 000_a7f91e9dbb803bb7.txt §6, Fig. 10's vertical and
+horizontal stance forces, what sets its touchdown transient (`landings`), and the Fig. 10 /
+Fig. 12 plots (docs/results/biped_walk_grf.png, biped_walk_grf_com_angle.png).
 
     OMP_NUM_THREADS=1 python benchmarks/biped_walk.py [--seeds 10] [--steps 2000]
 """
@@ -26,7 +27,7 @@ DURATIONS = ("gait_cycle_s", "stance_s", "swing_s", "double_support_s")
 def run(name, seed, steps):
     """One seeded trial: the episode's metrics, the time it lasted after release (s), the fraction
     of it with neither foot on the ground, and its trace (t, GRF x z per leg, eq. 15 angle per
-    leg, stance switch per leg)."""
+    leg, stance switch per leg, the body's vertical velocity)."""
     env = gym.make("PAM/BipedWalk-v0", max_episode_steps=steps)
     policy = BASELINES[name]()
     obs, info = env.reset(seed=seed)
@@ -36,7 +37,8 @@ def run(name, seed, steps):
         action, _ = policy.predict(obs)
         obs, _, terminated, truncated, info = env.step(action)
         if info["released"]:
-            rows.append([env.unwrapped.time, *info["grf"].ravel(), *info["grf_com_angle_deg"], *info["stance"]])
+            rows.append([env.unwrapped.time, *info["grf"].ravel(), *info["grf_com_angle_deg"], *info["stance"],
+                         env.unwrapped.data.qvel[1]])
         if terminated or truncated:
             rows = np.array(rows)
             survival = rows[-1, 0] - rows[0, 0] + env.unwrapped.control_dt if rows.size else 0.0
@@ -112,9 +114,22 @@ def main():
     print("\nFig. 10, mean vertical GRF over all stances (body weights; biped.stance_humps)")
     print("| | touchdown (0-10 %) | first hump (10-50 %) | dip | second hump (50-90 %) |")
     for name in names:
-        curve = np.array([c for rows in traces[name] if rows.size for leg in (0, 1) for c in stances(rows, leg)]).mean(axis=0)
+        curve = all_stances(traces[name]).mean(axis=0)
         humps = biped.stance_humps(curve / WEIGHT)
         print(f"| {name} | " + " | ".join(f"{humps[k]:.2f}" for k in ("touchdown", "first", "dip", "second")) + " |")
+    print("\nFig. 10, mean horizontal GRF over all stances (body weights; + forward), at 0, 10, ..., 100 % of the stance")
+    for name in names:
+        curve = all_stances(traces[name], axis=1).mean(axis=0)
+        at = np.interp(np.linspace(0, 1, 11), np.linspace(0, 1, curve.size), curve) / WEIGHT
+        print(f"| {name} | " + " | ".join(f"{v:+.2f}" for v in at) + " |")
+    found = np.array([row for rows in traces["slip"] if rows.size for row in landings(rows)])
+    if found.size:
+        vz, peak, trailing = found.T
+        print(f"\nLandings of slip (a foot's contact while the other carried the body for 0.1 s; {len(found)}): "
+              f"body vertical velocity at contact {np.median(vz):+.2f} m/s (10-90 %: {np.percentile(vz, 10):+.2f} to "
+              f"{np.percentile(vz, 90):+.2f}), peak force in the first 40 ms {np.median(peak):.2f} body weights, "
+              f"the other leg's lowest force in the 0.1 s before {np.median(trailing):.2f}; "
+              f"correlation of velocity and peak {np.corrcoef(vz, peak)[0, 1]:+.2f}")
     for name in names:
         three = sum(m["steps"] >= 3 for m in results[name])
         print(f"{name}: >= 3 steps before a fall in {three}/{args.seeds} trials, "
@@ -131,10 +146,31 @@ def angle_stats(rows, until):
     return (angles.mean(), angles.var(), angles.max()) if angles.size else (0.0, 0.0, 0.0)
 
 
-def stances(rows, leg):
-    """Vertical GRF (N) of each complete stance of `leg` in a trace, resampled to 50 samples from
-    touchdown to liftoff (biped.stance_profiles; the stance under way at release left out)."""
-    return biped.stance_profiles(rows[:, 7 + leg] > 0.5, rows[:, 2 + 2 * leg])
+def stances(rows, leg, axis=2):
+    """GRF (N; `axis` 2 vertical, 1 horizontal) of each complete stance of `leg` in a trace,
+    resampled to 50 samples from touchdown to liftoff (biped.stance_profiles; the stance under
+    way at release left out)."""
+    return biped.stance_profiles(rows[:, 7 + leg] > 0.5, rows[:, axis + 2 * leg])
+
+
+def all_stances(traces, axis=2):
+    """`stances` of both legs over all of a controller's traces, one row per stance."""
+    return np.array([c for rows in traces if rows.size for leg in (0, 1) for c in stances(rows, leg, axis)])
+
+
+def landings(rows, before=20, peak=8):
+    """Each landing in a trace: a foot's contact (vertical GRF above 1 N) after `before` samples
+    in the air while the other foot carried the body: the body's vertical velocity (m/s) the
+    sample before, the landing foot's peak vertical force in its first `peak` samples and the
+    other foot's lowest in the `before` samples before (body weights)."""
+    contact = rows[:, [2, 4]] > 1.0
+    found = []
+    for leg in (0, 1):
+        for k in np.flatnonzero(contact[1:, leg] & ~contact[:-1, leg]) + 1:
+            if before <= k < len(rows) - peak and not contact[k - before:k, leg].any() and contact[k - before:k, 1 - leg].all():
+                found.append((rows[k - 1, 9], rows[k:k + peak, 2 + 2 * leg].max() / WEIGHT,
+                              rows[k - before:k, 4 - 2 * leg].min() / WEIGHT))
+    return found
 
 
 def plot(traces):
@@ -160,14 +196,15 @@ def plot(traces):
     ax = axes[2]
     phase = np.linspace(0, 100, 50)
     for name in ("slip", "slip_off"):
-        curves = np.array([c for rows in traces[name] if rows.size for leg in (0, 1) for c in stances(rows, leg)])
+        curves = all_stances(traces[name])
         if curves.size:
             mean, std = curves.mean(axis=0), curves.std(axis=0)
-            ax.plot(phase, mean, label=f"{name}: mean of {len(curves)} stances")
+            line, = ax.plot(phase, mean, label=f"{name}: mean of {len(curves)} stances, vertical")
             ax.fill_between(phase, mean - std, mean + std, alpha=0.2)
+            ax.plot(phase, all_stances(traces[name], axis=1).mean(axis=0), "--", color=line.get_color(), label=f"{name}: horizontal")
     ax.axhline(WEIGHT, color="k", lw=0.8, label="body weight")
     ax.set_xlabel("stance (% from touchdown to liftoff), all seeds")
-    ax.set_ylabel("vertical GRF (N)")
+    ax.set_ylabel("GRF (N)")
     ax.legend(fontsize=7)
     fig.suptitle("Ground reaction forces (cf. 000 Fig. 10-11)")
     fig.tight_layout()
