@@ -1,7 +1,8 @@
 """PAM/BipedWalk-v0 benchmark: throughput beside native actuators and Walker2d-v5, the walking
 statistics of `slip` and `slip_off` beside 000_a7f91e9dbb803bb7.txt §6, Fig. 10's vertical and
-horizontal stance forces, what sets its touchdown transient (`landings`), and the Fig. 10 /
-Fig. 12 plots (docs/results/biped_walk_grf.png, biped_walk_grf_com_angle.png).
+horizontal stance forces, what sets its touchdown transient (`landings`), how `slip` copes with
+sensor noise, latency and randomized PAMs and valves, and the Fig. 10 / Fig. 12 plots
+(docs/results/biped_walk_grf.png, biped_walk_grf_com_angle.png).
 
     OMP_NUM_THREADS=1 python benchmarks/biped_walk.py [--seeds 10] [--steps 2000]
 """
@@ -22,13 +23,17 @@ PAPER_OFF = {"gait_cycle_s": 1.456, "stance_s": 0.745, "swing_s": 0.711, "double
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
 WEIGHT = 12 * 9.81  # N, 000 §3.1
 DURATIONS = ("gait_cycle_s", "stance_s", "swing_s", "double_support_s")
+ROBUSTNESS = {"nominal (sensor noise as specified)": {}, "no sensor noise": {"sensor_noise": 0.0},
+              "sensor noise x2": {"sensor_noise": 2.0}, "sensing 5 ms late (latency, one sample)": {"latency": 0.005},
+              "PAM strength and valves ±2 % (randomize)": {"randomize": 0.02},
+              "the same ±5 %": {"randomize": 0.05}, "the same ±10 %": {"randomize": 0.10}}
 
 
-def run(name, seed, steps):
-    """One seeded trial: the episode's metrics, the time it lasted after release (s), the fraction
-    of it with neither foot on the ground, and its trace (t, GRF x z per leg, eq. 15 angle per
-    leg, stance switch per leg, the body's vertical velocity)."""
-    env = gym.make("PAM/BipedWalk-v0", max_episode_steps=steps)
+def run(name, seed, steps, **env_kwargs):
+    """One seeded trial (`env_kwargs` to the env): the episode's metrics, the time it lasted after
+    release (s), the fraction of it with neither foot on the ground, and its trace (t, GRF x z per
+    leg, eq. 15 angle per leg, stance switch per leg, the body's vertical velocity)."""
+    env = gym.make("PAM/BipedWalk-v0", max_episode_steps=steps, **env_kwargs)
     policy = BASELINES[name]()
     obs, info = env.reset(seed=seed)
     policy.reset()
@@ -130,6 +135,13 @@ def main():
               f"{np.percentile(vz, 90):+.2f}), peak force in the first 40 ms {np.median(peak):.2f} body weights, "
               f"the other leg's lowest force in the 0.1 s before {np.median(trailing):.2f}; "
               f"correlation of velocity and peak {np.corrcoef(vz, peak)[0, 1]:+.2f}")
+    print(f"\nslip when the env departs from its nominal model ({args.seeds} seeds each)")
+    print("| env | >= 3 steps | 10 s without a fall | steps | speed (m/s) |")
+    print("|---|---|---|---|---|")
+    for label, kwargs in ROBUSTNESS.items():
+        runs = results["slip"] if not kwargs else [run("slip", seed, args.steps, **kwargs)[0] for seed in range(args.seeds)]
+        print(f"| {label} | {sum(m['steps'] >= 3 for m in runs)}/{len(runs)} | {sum(not m['fell'] for m in runs)}/{len(runs)} | "
+              f"{np.mean([m['steps'] for m in runs]):.1f} | {np.mean([m['speed_mps'] for m in runs]):.2f} |")
     for name in names:
         three = sum(m["steps"] >= 3 for m in results[name])
         print(f"{name}: >= 3 steps before a fall in {three}/{args.seeds} trials, "

@@ -4,16 +4,18 @@ The paper's Tables 1-3, action times, masses, joint ranges and supply are fixed;
 hip reference angle θ_H0, the hip PAM radius and the contraction its range takes (long, soft hip
 PAMs), the hold's press of the back foot, the knee and ankle PAM radii, the solenoid area, the
 lowest-point margin, the braid damping, the contraction the knee and ankle extensors reach at
-their joints' extension stops, and the ankle extensor #5's proportional-valve area. Each candidate first has to
-meet §5.2.3 (the swing leg's PID reaches Table 3's late pressures within 200 ms); then it runs
-`slip` on `--seeds` for `--seconds` after release. The score per trial rewards >= 3 steps, time
-walking, alternating touchdowns and a swing near the paper's 0.721 s, and penalizes a front foot
-touching the ground in the hold or right after release, and flight; `--m-shape W` adds W times
-a score of the M of Fig. 10 in the mean stance force over all trials (humps near 1.1 body
-weights, a dip between them, no impact peak). Session 5's numbers (`biped.PARAMS`) came from
-five runs of this search's throwaway form (the same genes and scores, 4-8 seeds of 6-10 s, from
-the session-4 lead; docs/notes/issue_8.md, session 5); the defaults are its last run's. It starts
-from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON list in NAMES order):
+their joints' extension stops, and the ankle extensor #5's proportional-valve area. Each
+candidate first has to meet §5.2.3 (the swing leg's PID reaches Table 3's late pressures within
+200 ms); then it runs `slip` on `--seeds` for `--seconds` after release (with `--randomize` and
+`--latency`, in an env with that PAM and valve spread and sensing delay). The score per trial
+rewards >= 3 steps, time walking, alternating touchdowns and a swing near the paper's 0.721 s,
+and penalizes a front foot touching the ground in the hold or right after release, and flight;
+`--m-shape W` adds W times a score of the M of Fig. 10 in the mean stance force over all trials
+(humps near 1.1 body weights, a dip between them, no impact peak). Session 5's numbers
+(`biped.PARAMS`) came from five runs of this search's throwaway form (the same genes and scores,
+4-8 seeds of 6-10 s, from the session-4 lead; docs/notes/issue_8.md, session 5); the defaults
+are its last run's. It starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON
+list in NAMES order):
     OMP_NUM_THREADS=1 python benchmarks/biped_walk_search.py [--generations 30] [--seeds 60 ... 67]
 
 A candidate's numbers are written into the one `biped.PARAMS` instance that the env, the
@@ -92,13 +94,14 @@ def pid_reach(x):
     return float(reached.max())
 
 
-def trial(x, seed, seconds):
-    """One `slip` episode of candidate `x`: the metrics, the time walked, the airborne fraction,
-    the front foot's largest force in the last half of the hold, the back foot's mean force over
-    its last 0.1 s (N), the front foot's first touchdown after release (s) and the vertical force
-    of each complete stance of at least 0.15 s resampled to 20 points (body weights)."""
+def trial(x, seed, seconds, **env_kwargs):
+    """One `slip` episode of candidate `x` (`env_kwargs` to the env: `randomize`, `latency`, ...):
+    the metrics, the time walked, the airborne fraction, the front foot's largest force in the
+    last half of the hold, the back foot's mean force over its last 0.1 s (N), the front foot's
+    first touchdown after release (s) and the vertical force of each complete stance of at least
+    0.15 s resampled to 20 points (body weights)."""
     set_params(x)
-    env = make_env()
+    env = make_env(**env_kwargs)
     policy = SlipWalker(SlipParams(lowest_margin=float(x[9])))
     obs, _ = env.reset(seed=seed)
     airborne, released, front, back, first = 0, 0, 0.0, [], 9.0
@@ -157,6 +160,8 @@ def main():
     parser.add_argument("--walk-weight", type=float, default=3.0)
     parser.add_argument("--m-shape", type=float, default=4.0, help="weight of the Fig. 10 M score (0: off)")
     parser.add_argument("--start", help="JSON list in NAMES order (default: the shipped numbers)")
+    parser.add_argument("--randomize", type=float, default=0.0, help="the env's PAM and valve spread in every trial")
+    parser.add_argument("--latency", type=float, default=0.0, help="the env's sensing delay (s) in every trial")
     args = parser.parse_args()
     start = np.array(json.loads(Path(args.start).read_text())) if args.start else current()
     es = cma.CMAEvolutionStrategy(list(np.clip((start - LOW) / (HIGH - LOW), 0, 1)), args.sigma,
@@ -171,7 +176,7 @@ def main():
             if reach > 0.2:  # misses §5.2.3's 200 ms: not a candidate
                 losses.append(100.0 + reach)
             else:
-                trials = [trial(x, seed, args.seconds) for seed in args.seeds]
+                trials = [trial(x, seed, args.seconds, randomize=args.randomize, latency=args.latency) for seed in args.seeds]
                 total = float(np.mean([score(m, args.seconds, args.walk_weight) for m in trials]))
                 shape = m_score([p for m in trials for p in m["profiles"]])
                 walks = all(m["steps"] >= 3 for m in trials) and np.mean([m["walked_s"] for m in trials]) >= 2.0
