@@ -4,7 +4,7 @@ horizontal stance forces, what sets its touchdown transient (`landings`), how `s
 sensor noise, latency and randomized PAMs and valves, and the Fig. 10 / Fig. 12 plots
 (docs/results/biped_walk_grf.png, biped_walk_grf_com_angle.png).
 
-    OMP_NUM_THREADS=1 python benchmarks/biped_walk.py [--seeds 10] [--steps 2000]
+    OMP_NUM_THREADS=1 python benchmarks/biped_walk.py [--seeds 10] [--steps 2200]
 """
 
 import argparse
