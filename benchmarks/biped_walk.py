@@ -21,7 +21,7 @@ from pam_envs.robots import biped
 PAPER = {"speed_mps": 0.26, "gait_cycle_s": 1.574, "stance_s": 0.853, "swing_s": 0.721, "double_support_s": 0.080}
 PAPER_OFF = {"gait_cycle_s": 1.456, "stance_s": 0.745, "swing_s": 0.711, "double_support_s": 0.040}
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
-WEIGHT = 12 * 9.81  # N, 000 §3.1
+WEIGHT = biped.PARAMS.total_mass * 9.81  # N
 DURATIONS = ("gait_cycle_s", "stance_s", "swing_s", "double_support_s")
 ROBUSTNESS = {"nominal (sensor noise as specified)": {}, "no sensor noise": {"sensor_noise": 0.0},
               "sensor noise x2": {"sensor_noise": 2.0}, "sensing 5 ms late (latency, one sample)": {"latency": 0.005},

@@ -349,6 +349,7 @@ def stance_profiles(on, force, points: int = 50, min_samples: int = 4) -> list:
     return [np.interp(np.linspace(0, 1, points), np.linspace(0, 1, end - start), force[start + 1:end + 1])
             for start, end in zip(edges[:-1], edges[1:]) if not on[start] and end - start >= min_samples]
 
+
 def stance_humps(profile) -> dict:
     """The M of 000 Fig. 10 in a vertical GRF resampled over one stance (touchdown to liftoff,
     any unit, >= 10 samples): `touchdown` the largest value in the first 10 % (an impact peak),
