@@ -17,6 +17,7 @@ import numpy as np
 import pam_envs  # noqa: F401  (registers the ids)
 from pam_envs.baselines.biped_walk import BASELINES
 from pam_envs.robots import biped
+from pam_envs.training.runs import package_versions
 
 PAPER = {"speed_mps": 0.26, "gait_cycle_s": 1.574, "stance_s": 0.853, "swing_s": 0.721, "double_support_s": 0.080}
 PAPER_OFF = {"gait_cycle_s": 1.456, "stance_s": 0.745, "swing_s": 0.711, "double_support_s": 0.040}
@@ -64,6 +65,8 @@ def main():
     parser.add_argument("--steps", type=int, default=2200)
     parser.add_argument("--rate-steps", type=int, default=1000)
     args = parser.parse_args()
+    # The gait is chaotic: a MuJoCo or numpy release moves single seeds' outcomes.
+    print(", ".join(f"{name} {version}" for name, version in package_versions().items()), "\n")
 
     env_s, native_s, _ = benchmark("PAM/BipedWalk-v0", args.rate_steps, 3, hold_s=0.0)
     walker = gym.make("Walker2d-v5")

@@ -6,8 +6,9 @@ PAMs), the hold's press of the back foot, the knee and ankle PAM radii, the sole
 lowest-point margin, the braid damping, the contraction the knee and ankle extensors reach at
 their joints' extension stops, and the ankle extensor #5's proportional-valve area. Each
 candidate first has to meet §5.2.3 (the swing leg's PID reaches Table 3's late pressures within
-200 ms); then it runs `slip` on `--seeds` for `--seconds` after release (with `--randomize` and
-`--latency`, in an env with that PAM and valve spread and sensing delay). The score per trial
+200 ms); then it runs `slip` on `--seeds` for `--seconds` after release, and on
+`--perturbed-seeds` in an env with `--randomize`'s PAM and valve spread and `--latency`'s sensing
+delay (the same seeds, so the same draws, for every candidate). The score per trial
 rewards >= 3 steps, time walking, alternating touchdowns and a swing near the paper's 0.721 s,
 and penalizes a front foot touching the ground in the hold or right after release, and flight;
 `--m-shape W` adds W times a score of the M of Fig. 10 in the mean stance force over all trials
@@ -17,6 +18,7 @@ and penalizes a front foot touching the ground in the hold or right after releas
 are its last run's. It starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON
 list in NAMES order):
     OMP_NUM_THREADS=1 python benchmarks/biped_walk_search.py [--generations 30] [--seeds 60 ... 67]
+        [--perturbed-seeds 68 ... 75 --latency 0.005]
 
 A candidate's numbers are written into the one `biped.PARAMS` instance that the env, the
 controller and the model functions read (a frozen dataclass, so with object.__setattr__), the
@@ -155,14 +157,21 @@ def main():
     parser.add_argument("--population", type=int, default=8)
     parser.add_argument("--seed", type=int, default=31)
     parser.add_argument("--sigma", type=float, default=0.08)
-    parser.add_argument("--seeds", type=int, nargs="+", default=[60, 61, 62, 63, 64, 65, 66, 67])
+    parser.add_argument("--seeds", type=int, nargs="*", default=[60, 61, 62, 63, 64, 65, 66, 67],
+                        help="seeds of the nominal trials")
+    parser.add_argument("--perturbed-seeds", type=int, nargs="*", default=[],
+                        help="seeds of the trials run with --randomize and --latency")
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--walk-weight", type=float, default=3.0)
     parser.add_argument("--m-shape", type=float, default=4.0, help="weight of the Fig. 10 M score (0: off)")
     parser.add_argument("--start", help="JSON list in NAMES order (default: the shipped numbers)")
-    parser.add_argument("--randomize", type=float, default=0.0, help="the env's PAM and valve spread in every trial")
-    parser.add_argument("--latency", type=float, default=0.0, help="the env's sensing delay (s) in every trial")
+    parser.add_argument("--randomize", type=float, default=0.0, help="the env's PAM and valve spread in the perturbed trials")
+    parser.add_argument("--latency", type=float, default=0.0, help="the env's sensing delay (s) in the perturbed trials")
     args = parser.parse_args()
+    if not args.seeds + args.perturbed_seeds:
+        parser.error("--seeds and --perturbed-seeds: give at least one seed")
+    perturbed = {"randomize": args.randomize, "latency": args.latency}
+    runs = [(seed, {}) for seed in args.seeds] + [(seed, perturbed) for seed in args.perturbed_seeds]
     start = np.array(json.loads(Path(args.start).read_text())) if args.start else current()
     es = cma.CMAEvolutionStrategy(list(np.clip((start - LOW) / (HIGH - LOW), 0, 1)), args.sigma,
                                   {"popsize": args.population, "bounds": [0, 1], "seed": args.seed, "verbose": -9})
@@ -176,7 +185,7 @@ def main():
             if reach > 0.2:  # misses §5.2.3's 200 ms: not a candidate
                 losses.append(100.0 + reach)
             else:
-                trials = [trial(x, seed, args.seconds, randomize=args.randomize, latency=args.latency) for seed in args.seeds]
+                trials = [trial(x, seed, args.seconds, **kwargs) for seed, kwargs in runs]
                 total = float(np.mean([score(m, args.seconds, args.walk_weight) for m in trials]))
                 shape = m_score([p for m in trials for p in m["profiles"]])
                 walks = all(m["steps"] >= 3 for m in trials) and np.mean([m["walked_s"] for m in trials]) >= 2.0
