@@ -34,7 +34,7 @@
       <site name="hip_front_left_a" pos="0.04 0.07 0.04" size="0.008" rgba="0.9 0.6 0.1 1"/>
       <site name="hip_back_right_a" pos="-0.06 -0.07 0.04" size="0.008" rgba="0.9 0.6 0.1 1"/>
       <site name="hip_front_right_a" pos="0.04 -0.07 0.04" size="0.008" rgba="0.9 0.6 0.1 1"/>
-      <body name="thigh_left" pos="0 0.07 0" euler="0 83.09 0">
+      <body name="thigh_left" pos="0 0.07 0" euler="0 83.39 0">
         <joint name="hip_left" range="-10 10"/>
         <geom name="thigh_left" type="capsule" fromto="0 0 0 0.4 0 0" size="0.012" mass="0.45" rgba="0.55 0.6 0.7 1"/>
         <site name="hip_back_left_b" pos="0.2 0 -0.03" size="0.008" rgba="0.9 0.6 0.1 1"/>
@@ -60,7 +60,7 @@
           </body>
         </body>
       </body>
-      <body name="thigh_right" pos="0 -0.07 0" euler="0 83.09 0">
+      <body name="thigh_right" pos="0 -0.07 0" euler="0 83.39 0">
         <joint name="hip_right" range="-10 10"/>
         <geom name="thigh_right" type="capsule" fromto="0 0 0 0.4 0 0" size="0.012" mass="0.45" rgba="0.45 0.5 0.6 1"/>
         <site name="hip_back_right_b" pos="0.2 0 -0.03" size="0.008" rgba="0.9 0.6 0.1 1"/>

@@ -33,10 +33,10 @@ class SlipParams:
     support_time_scale: float = 1.0  # × Table 2 action times
     swing_time_scale: float = 1.0  # × Table 3 early-stage action times
     # rad, assumed (000 §5.2.2 gives no detector): θ_K + θ_A this far above its running minimum
-    # after touchdown = past the lowest point (1.28°: a smaller margin, 0.23° until session 5,
-    # fires at the touchdown bounce's local minimum, at 13 % of the stance, docs/notes/issue_8.md);
-    # from benchmarks/biped_walk_search.py
-    lowest_margin: float = 0.0223
+    # after touchdown = past the lowest point (1.45°, 1.28° in sessions 5-7; a smaller margin,
+    # 0.23° until session 5, fires at the touchdown bounce's local minimum, at 13 % of the stance,
+    # docs/notes/issue_8.md); from benchmarks/biped_walk_search.py
+    lowest_margin: float = 0.025262
     slip_on: float = 1.0  # 1: SLIP controller of PAM #6 in stance; 0: its valves closed
 
     GENES = ("support_time_scale", "swing_time_scale", "lowest_margin")  # what GA / CMA-ES tune

@@ -12,13 +12,18 @@ delay (the same seeds, so the same draws, for every candidate). The score per tr
 rewards >= 3 steps, time walking, alternating touchdowns and a swing near the paper's 0.721 s,
 and penalizes a front foot touching the ground in the hold or right after release, and flight;
 `--m-shape W` adds W times a score of the M of Fig. 10 in the mean stance force over all trials
-(humps near 1.1 body weights, a dip between them, no impact peak). Session 5's numbers
-(`biped.PARAMS`) came from five runs of this search's throwaway form (the same genes and scores,
-4-8 seeds of 6-10 s, from the session-4 lead; docs/notes/issue_8.md, session 5); the defaults
-are its last run's. It starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON
-list in NAMES order):
+(humps near 1.1 body weights, a dip between them, no impact peak). `--gate-walks N` makes the
+nominal walk a constraint: the perturbed trials run (and count) only for a candidate whose
+nominal trials walk `--seconds` in at least N, with a mean gait cycle of at least
+`--gate-cycle` and a mean alternation of at least `--gate-alternation` (their shortfalls are
+also penalized, 10 per s and per unit); the others score their perturbed trials as falls at
+once. Session 5's numbers came from five runs of this search's throwaway form (the same genes
+and scores, 4-8 seeds of 6-10 s, from the session-4 lead); session 8's (`biped.PARAMS`) from
+gated runs on a 5 ms delay (docs/notes/issue_8.md, sessions 5, 7, 8). It starts from the
+numbers in `biped.PARAMS` (or `--start FILE`, a JSON list in NAMES order):
     OMP_NUM_THREADS=1 python benchmarks/biped_walk_search.py [--generations 30] [--seeds 60 ... 67]
-        [--perturbed-seeds 68 ... 75 --latency 0.005]
+        [--perturbed-seeds 68 ... 75 --latency 0.005 [--gate-walks 6 --gate-cycle 0.94
+        --gate-alternation 0.81]]
 
 A candidate's numbers are written into the one `biped.PARAMS` instance that the env, the
 controller and the model functions read (a frozen dataclass, so with object.__setattr__), the
@@ -31,6 +36,7 @@ import json
 from pathlib import Path
 
 import cma
+import mujoco
 import numpy as np
 
 import pam_envs.envs.biped_walk as bw
@@ -68,10 +74,15 @@ def set_params(x):
 
 
 def make_env(**kwargs):
+    """The env with the thighs at the candidate's θ_H0, and the model's constants that MuJoCo
+    derives from the reference pose (the constraint solver's inverse weights, tendon lengths)
+    recomputed for it, as compiling an MJCF with that angle would (until session 8 they were
+    left at the MJCF's angle, so a candidate scored slightly differently from its commit)."""
     env = bw.BipedWalkEnv(**kwargs)
     half = biped.PARAMS.theta_h0 / 2
     for leg in biped.LEGS:
         env.model.body_quat[env.model.body(f"thigh_{leg}").id] = [np.cos(half), 0.0, np.sin(half), 0.0]
+    mujoco.mj_setConst(env.model, env.data)
     return env
 
 
@@ -167,11 +178,16 @@ def main():
     parser.add_argument("--start", help="JSON list in NAMES order (default: the shipped numbers)")
     parser.add_argument("--randomize", type=float, default=0.0, help="the env's PAM and valve spread in the perturbed trials")
     parser.add_argument("--latency", type=float, default=0.0, help="the env's sensing delay (s) in the perturbed trials")
+    parser.add_argument("--gate-walks", type=int, default=0,
+                        help="nominal trials that must walk --seconds before the perturbed ones count (0: no gate)")
+    parser.add_argument("--gate-cycle", type=float, default=0.0, help="the gate's least mean gait cycle (s)")
+    parser.add_argument("--gate-alternation", type=float, default=0.0, help="the gate's least mean alternating fraction")
     args = parser.parse_args()
     if not args.seeds + args.perturbed_seeds:
         parser.error("--seeds and --perturbed-seeds: give at least one seed")
+    if args.gate_walks > len(args.seeds):
+        parser.error(f"--gate-walks: at most the {len(args.seeds)} nominal --seeds")
     perturbed = {"randomize": args.randomize, "latency": args.latency}
-    runs = [(seed, {}) for seed in args.seeds] + [(seed, perturbed) for seed in args.perturbed_seeds]
     start = np.array(json.loads(Path(args.start).read_text())) if args.start else current()
     es = cma.CMAEvolutionStrategy(list(np.clip((start - LOW) / (HIGH - LOW), 0, 1)), args.sigma,
                                   {"popsize": args.population, "bounds": [0, 1], "seed": args.seed, "verbose": -9})
@@ -185,15 +201,24 @@ def main():
             if reach > 0.2:  # misses §5.2.3's 200 ms: not a candidate
                 losses.append(100.0 + reach)
             else:
-                trials = [trial(x, seed, args.seconds, **kwargs) for seed, kwargs in runs]
+                trials = [trial(x, seed, args.seconds) for seed in args.seeds]
+                walked = sum(m["walked_s"] >= args.seconds - 0.01 for m in trials)
+                cycle = float(np.nanmean([m["gait_cycle_s"] for m in trials])) if trials else np.nan
+                alternation = float(np.mean([m["alternating_fraction"] for m in trials])) if trials else np.nan
+                if walked >= args.gate_walks and not (cycle < args.gate_cycle or alternation < args.gate_alternation):
+                    trials += [trial(x, seed, args.seconds, **perturbed) for seed in args.perturbed_seeds]
+                else:  # the nominal walk is the constraint: the perturbed trials count as falls at once
+                    trials += [{**trials[0], "steps": 0, "walked_s": 0.0, "profiles": []} for _ in args.perturbed_seeds]
                 total = float(np.mean([score(m, args.seconds, args.walk_weight) for m in trials]))
+                total -= 10.0 * (max(0.0, args.gate_cycle - cycle) + max(0.0, args.gate_alternation - alternation))
                 shape = m_score([p for m in trials for p in m["profiles"]])
                 walks = all(m["steps"] >= 3 for m in trials) and np.mean([m["walked_s"] for m in trials]) >= 2.0
                 if args.m_shape:
                     total += args.m_shape * shape if walks and shape is not None else -6.0
                 losses.append(-total)
                 row.update(steps=[m["steps"] for m in trials], walked_s=[round(m["walked_s"], 2) for m in trials],
-                           swing_s=[round(m["swing_s"], 3) for m in trials], m_score=shape)
+                           swing_s=[round(m["swing_s"], 3) for m in trials], m_score=shape,
+                           nominal_cycle_s=cycle, nominal_alternation=alternation)
             print(json.dumps({"loss": round(losses[-1], 3), **row}), flush=True)
         es.tell(unit, losses)
 

@@ -241,12 +241,12 @@ def test_reset_restores_everything_same_seed_same_episode_on_one_instance():
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-def walk(name, seed, seconds=4.0):
-    """`name`'s metrics over `seconds` after release, the front (left) foot's first touchdown
-    after release (s; inf if none), and the vertical force of each complete stance of at least
-    0.15 s (the trailing toe's 15-45 ms re-touches left out), in body weights, resampled to 20
-    points."""
-    env = BipedWalkEnv()
+def walk(name, seed, seconds=4.0, **env_kwargs):
+    """`name`'s metrics over `seconds` after release (in `BipedWalkEnv(**env_kwargs)`), the front
+    (left) foot's first touchdown after release (s; inf if none), and the vertical force of each
+    complete stance of at least 0.15 s (the trailing toe's 15-45 ms re-touches left out), in body
+    weights, resampled to 20 points."""
+    env = BipedWalkEnv(**env_kwargs)
     policy = make_baseline("PAM/BipedWalk-v0", name)
     observation, _ = env.reset(seed=seed)
     first_front, on, vertical = np.inf, [], []
@@ -298,3 +298,14 @@ def test_slip_stance_force_is_m_shaped_around_body_weight(unseen_walks):
     humps = biped.stance_humps(np.mean([p for m in unseen_walks for p in m["stance_profiles"]], axis=0))
     assert 0.8 <= humps["first"] <= 1.3 and 0.8 <= humps["second"] <= 1.3, humps
     assert humps["dip"] <= min(humps["first"], humps["second"]) - 0.05, humps
+
+
+@pytest.mark.slow
+def test_slip_keeps_walking_with_a_5ms_sensing_delay():
+    """The env's `latency` (every sensor one 200 Hz sample late): `slip` still takes >= 3 steps on
+    every unseen seed and walks 10 s on some. Session 8's search gated on the nominal walk chose
+    the robot's numbers for this; the numbers before it walked 10 s on none of seeds 0-19 with
+    the delay (docs/results/biped_walk.md, sixth pass)."""
+    runs = [walk("slip", seed, seconds=10.0, latency=0.005) for seed in range(100, 110)]
+    assert all(m["steps"] >= 3 for m in runs)
+    assert sum(not m["fell"] for m in runs) >= 3

@@ -58,8 +58,9 @@ class BipedParams:
     # rad, assumed: the hip range centred on the SLIP leg, the hip-toe line within about ±10° of
     # the body's vertical over the hip range (83.2° before: a range forward of the body, which made
     # it pitch forward, docs/notes/issue_8.md); from benchmarks/biped_walk_search.py (91.4° until
-    # session 5; its search scored on the M-shaped stance GRF moved the range forward)
-    theta_h0: float = np.radians(83.09)
+    # session 5; its search scored on the M-shaped stance GRF moved the range forward; 83.09° until
+    # session 8, whose search gated on the nominal walk and scored on a 5 ms sensing delay)
+    theta_h0: float = np.radians(83.39)
     theta_k0: float = np.radians(170.0)  # rad, assumed: knee at full extension (q_knee = 0)
     theta_a0: float = np.radians(95.0)  # rad, assumed: ankle neutral
     stand_knee: float = np.radians(20.0)  # rad, assumed: knee flexion when standing
@@ -92,12 +93,13 @@ class BipedParams:
     # m, assumed: #1-#6, Chou-equivalent tube radii (they set eq. 12's gain and the chamber
     # volume); the extensors (#4, #5) carry the body weight, so are thicker than the flexors; from
     # CMA-ES runs scored on steps, time walking, alternation, swing and stance durations, no flight
-    # and (session 5, `--m-shape`) the M of Fig. 10's stance force (benchmarks/biped_walk_search.py,
+    # and (session 5, `--m-shape`) the M of Fig. 10's stance force, then (session 8, `--gate-walks`)
+    # on walking under a 5 ms sensing delay as well (benchmarks/biped_walk_search.py,
     # docs/results/biped_walk.md)
-    pam_radius: tuple = (0.00569, 0.00569, 0.01289, 0.02542, 0.03393, 0.02064)
+    pam_radius: tuple = (0.0060396, 0.0060396, 0.013169, 0.02566, 0.033812, 0.020872)
     braid_angle: float = np.radians(34.4)  # rad, assumed: Chou ε_max = 1 - sqrt(β2/β1) = 0.30
     passive_stiffness: float = 300.0  # N/m, assumed: silicone tube (c1 of eq. 13), zero at rest length
-    damping: float = 374.4  # N s/m, assumed: braid friction (eq. 12 has none, 000 §7); same search
+    damping: float = 396.34  # N s/m, assumed: braid friction (eq. 12 has none, 000 §7); same search
     dead_volume: float = 15e-6  # m^3, assumed: tubing and valve manifold per muscle
     supply_pressure: float = 0.6e6  # Pa gauge, 000 §3.2
     # Rates, 000 §3.2
@@ -109,12 +111,12 @@ class BipedParams:
     # m^2 per PAM #1-#6, assumed (see above): 5 mm^2 (the search's 3.9 raised to meet 200 ms),
     # and a larger valve on the ankle extensor #5, whose chamber is the largest (session 5's
     # search with the 200 ms as a constraint; 5 mm^2 takes #5 0.28 s)
-    prop_area: tuple = (5.0e-6, 5.0e-6, 5.0e-6, 5.0e-6, 7.22e-6, 5.0e-6)
+    prop_area: tuple = (5.0e-6, 5.0e-6, 5.0e-6, 5.0e-6, 7.2075e-6, 5.0e-6)
     # the PID gains per m^3 of chamber (loop gain ~ kp area / volume, so every PAM's loop responds
     # alike): 2e-5 /Pa and 5e-5 /(Pa s) on a 50 cm^3 chamber
     prop_kp_per_volume: float = 0.4  # 1/(Pa m^3), assumed (see above)
     prop_ki_per_volume: float = 1.0  # 1/(Pa s m^3), assumed
-    solenoid_area: float = 4.06e-6  # m^2, assumed: a small 3-port valve, "rapid and dynamic" (000 §3.2); same search
+    solenoid_area: float = 4.2937e-6  # m^2, assumed: a small 3-port valve, "rapid and dynamic" (000 §3.2); same search
     solenoid_switching: float = 0.005  # s, assumed: solenoid switching delay
     # Foot switches (000 §5.2: switch-type touch sensors), assumed thresholds and debouncing
     switch_on: float = 2.0  # N, assumed
@@ -132,16 +134,16 @@ class BipedParams:
     joint_damping: float = 0.29  # N m s/rad, assumed: bearing and rope friction; same search
     # contraction of each PAM #1-#6 at the end of its joint's range, assumed: the knee and ankle
     # PAMs about 28 % (~30 %, 000 §3.1: it "primarily determines the joint mobility ranges"; the
-    # knee and ankle extensors' 27.7 / 28.8 % from the session-5 search); the hip PAMs are long
-    # (rest lengths 0.22 / 0.19 m, with ropes to their attachments), so the hip range takes only
-    # 7.8 % of their contraction: they keep their force at the range ends (Table 1 holds the front
+    # knee and ankle extensors' 27.4 / 30.0 % from the searches); the hip PAMs are long
+    # (rest lengths 0.23 / 0.19 m, with ropes to their attachments), so the hip range takes only
+    # 7.5 % of their contraction: they keep their force at the range ends (Table 1 holds the front
     # leg forward) and their spring is soft (K ~ r^2 / l0); same search
-    range_contraction: tuple = (0.0782, 0.0782, 0.28, 0.2769, 0.2878, 0.28)
+    range_contraction: tuple = (0.075412, 0.075412, 0.28, 0.27367, 0.29972, 0.28)
     # m, assumed: the hands hold the body this far below the height where the back (right) foot
     # just touches in the start pose, so that foot is loaded and the front one in the air (000
     # §5.1). Session 4 swept 3-6.1 mm on the model before (4 mm: a front foot landing at once
-    # falls backwards); session 5's search chose 6.5 mm with the rest
-    hold_press: float = 0.00649
+    # falls backwards); session 5's search chose 6.5 mm with the rest, session 8's 8.7 mm
+    hold_press: float = 0.0087375
 
     @property
     def leg_lengths(self) -> tuple[float, float, float]:
