@@ -39,8 +39,8 @@ def test_search_env_equals_the_mjcf_compiled_at_the_candidates_hip_angle():
     MuJoCo derives from the reference pose (the constraint solver's inverse weights, the tendons'
     reference lengths) must follow, as compiling an MJCF with that angle gives. Without
     `mj_setConst` they stay at the MJCF's angle (dof_invweight0 off by about 1e-2 at 0.3°)."""
-    result = subprocess.run([sys.executable, "-c", CHECK, str(BENCHMARKS)], capture_output=True,
-                            text=True, timeout=120)
+    result = subprocess.run([sys.executable, "-c", CHECK, str(BENCHMARKS)], check=False,
+                            capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     differences = json.loads(result.stdout.strip().splitlines()[-1])
     assert max(differences.values()) < 1e-9, differences
