@@ -22,13 +22,13 @@ search.set_params(x)
 turned = search.make_env().model
 xml = re.sub(r'(<body name="thigh_\w+"[^>]*euler="0 )[-\d.]+( 0")', rf"\g<1>{float(x[0])!r}\g<2>",
              path("biped_walk.xml").read_text())
-with tempfile.NamedTemporaryFile("w", suffix=".xml", delete=False) as file:
-    file.write(xml)
+with tempfile.TemporaryDirectory() as folder:
+    class Compiled(bw.BipedWalkEnv):
+        model_xml = f"{folder}/biped_walk.xml"
 
-class Compiled(bw.BipedWalkEnv):
-    model_xml = file.name
-
-compiled = Compiled().model
+    with open(Compiled.model_xml, "w") as file:
+        file.write(xml)
+    compiled = Compiled().model
 names = ("body_quat", "body_invweight0", "dof_invweight0", "tendon_invweight0", "tendon_length0")
 print(json.dumps({n: float(np.abs(getattr(turned, n) - getattr(compiled, n)).max()) for n in names}))
 """
