@@ -12,7 +12,7 @@
     <joint type="hinge" axis="0 1 0" damping="0.29" armature="0.002" limited="true" solreflimit="0.004 1"/>
     <geom contype="0" conaffinity="0" friction="1.0 0.005 0.0001"/>
     <default class="pad">
-      <geom type="sphere" size="0.015" contype="1" conaffinity="0" mass="0.005" rgba="0.15 0.15 0.15 1"/>
+      <geom type="sphere" size="0.015" solref="0.03 1" contype="1" conaffinity="0" mass="0.005" rgba="0.15 0.15 0.15 1"/>
     </default>
   </default>
   <asset>

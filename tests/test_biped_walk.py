@@ -293,11 +293,13 @@ def test_slip_stance_force_is_m_shaped_around_body_weight(unseen_walks):
     """000 Fig. 10: the vertical GRF of a stance is M-shaped around body weight. Mean over every
     stance of the unseen seeds: two humps between 0.8 and 1.3 body weights with a dip at least
     0.05 below both (the model before session 5 had a single hump: its dip was its second hump).
-    Not asserted: the touchdown transient in the first 5 % of the stance, still about 2 body
-    weights (docs/results/biped_walk.md)."""
+    The touchdown transient in the first 10 % stays below 1.75 body weights: session 9's soft
+    soles give 1.66 here, and on seeds 100-139 1.59 where MuJoCo's default contact gave 1.83
+    (docs/notes/issue_8.md); the paper's M has none."""
     humps = biped.stance_humps(np.mean([p for m in unseen_walks for p in m["stance_profiles"]], axis=0))
     assert 0.8 <= humps["first"] <= 1.3 and 0.8 <= humps["second"] <= 1.3, humps
     assert humps["dip"] <= min(humps["first"], humps["second"]) - 0.05, humps
+    assert humps["touchdown"] <= 1.75, humps
 
 
 @pytest.mark.slow

@@ -40,6 +40,10 @@ def test_paper_mass_height_and_joint_ranges(model):
     np.testing.assert_allclose(limits["knee"], [0, 50])  # 50° flexion
     np.testing.assert_allclose(limits["ankle"], [-15, 30])  # 15° dorsi / 30° plantarflexion
     np.testing.assert_allclose(m.dof_damping[3:], PARAMS.joint_damping)  # the MJCF's joints, BipedParams
+    pads = [m.geom(f"{pad}_{leg}") for pad in ("toe", "heel") for leg in ("left", "right")]
+    for pad in pads:  # the MJCF's soles, BipedParams
+        np.testing.assert_allclose(pad.solref, PARAMS.pad_solref)
+        assert pad.size[0] == pytest.approx(PARAMS.contact_radius)
     q = np.array([0.0, PARAMS.stand_knee, 0.0])
     hip_height = biped.foot_position(*biped.paper_angles(q))[1] + PARAMS.contact_radius
     body = m.geom("body")

@@ -53,6 +53,11 @@ class BipedParams:
     l3: float = 0.16  # m, assumed: foot, ankle to toe (the contact point p of eq. 1)
     heel_back: float = 0.045  # m, assumed: heel pad behind the ankle, level with the toe when standing
     contact_radius: float = 0.015  # m, assumed: toe/heel pads
+    # (s, damping ratio) of the pads' MJCF solref, assumed: a soft rubber sole. With the floor's
+    # default 0.02 s MuJoCo averages it to a 0.025 s contact (0.02 s until session 9, which
+    # lowered the touchdown transient and the trailing toe's re-touches and kept the walk;
+    # docs/notes/issue_8.md)
+    pad_solref: tuple = (0.03, 1.0)
     # Reference pose (q = 0) of the eq. 1 angles, chosen so the standing leg is 0.85 m from hip to
     # floor, the 0.97 m height with the body on top, and the foot flat (toe 20° below the ankle).
     # rad, assumed: the hip range centred on the SLIP leg, the hip-toe line within about ±10° of
