@@ -122,13 +122,19 @@ def main():
     print("\nFig. 10, mean vertical GRF over all stances (body weights; biped.stance_humps)")
     print("| | touchdown (0-10 %) | first hump (10-50 %) | dip | second hump (50-90 %) |")
     for name in names:
-        curve = all_stances(traces[name]).mean(axis=0)
-        humps = biped.stance_humps(curve / WEIGHT)
+        curves = all_stances(traces[name])
+        if not len(curves):  # it fell before any stance was complete
+            print(f"| {name} | no complete stance | | | |")
+            continue
+        humps = biped.stance_humps(curves.mean(axis=0) / WEIGHT)
         print(f"| {name} | " + " | ".join(f"{humps[k]:.2f}" for k in ("touchdown", "first", "dip", "second")) + " |")
     print("\nFig. 10, mean horizontal GRF over all stances (body weights; + forward), at 0, 10, ..., 100 % of the stance")
     for name in names:
-        curve = all_stances(traces[name], axis=1).mean(axis=0)
-        at = np.interp(np.linspace(0, 1, 11), np.linspace(0, 1, curve.size), curve) / WEIGHT
+        curves = all_stances(traces[name], axis=1)
+        if not len(curves):
+            print(f"| {name} | no complete stance |")
+            continue
+        at = np.interp(np.linspace(0, 1, 11), np.linspace(0, 1, curves.shape[1]), curves.mean(axis=0)) / WEIGHT
         print(f"| {name} | " + " | ".join(f"{v:+.2f}" for v in at) + " |")
     found = np.array([row for rows in traces["slip"] if rows.size for row in landings(rows)])
     if found.size:

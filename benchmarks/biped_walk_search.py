@@ -3,32 +3,36 @@
 The paper's Tables 1-3, action times, masses, joint ranges and supply are fixed; searched are the
 hip reference angle θ_H0, the hip PAM radius and the contraction its range takes (long, soft hip
 PAMs), the hold's press of the back foot, the knee and ankle PAM radii, the solenoid area, the
-lowest-point margin, the braid damping, the contraction the knee and ankle extensors reach at
-their joints' extension stops, and the ankle extensor #5's proportional-valve area. Each
-candidate first has to meet §5.2.3 (the swing leg's PID reaches Table 3's late pressures within
-200 ms); then it runs `slip` on `--seeds` for `--seconds` after release, and on
-`--perturbed-seeds` in an env with `--randomize`'s PAM and valve spread and `--latency`'s sensing
-delay (the same seeds, so the same draws, for every candidate). The score per trial
-rewards >= 3 steps, time walking, alternating touchdowns and a swing near the paper's 0.721 s,
-and penalizes a front foot touching the ground in the hold or right after release, and flight;
-`--m-shape W` adds W times a score of the M of Fig. 10 in the mean stance force over all trials
-(humps near 1.1 body weights, a dip between them, no impact peak). `--gate-walks N` makes the
-nominal walk a constraint: the perturbed trials run (and count) only for a candidate whose
-nominal trials walk `--seconds` in at least N, with a mean gait cycle of at least
-`--gate-cycle` and a mean alternation of at least `--gate-alternation` (their shortfalls are
-also penalized, 10 per s and per unit); the others score their perturbed trials as falls at
-once. Session 5's numbers came from five runs of this search's throwaway form (the same genes
-and scores, 4-8 seeds of 6-10 s, from the session-4 lead); session 8's (`biped.PARAMS`) from
-gated runs on a 5 ms delay (docs/notes/issue_8.md, sessions 5, 7, 8). It starts from the
-numbers in `biped.PARAMS` (or `--start FILE`, a JSON list in NAMES order):
+lowest-point margin, the braid damping, the contraction the knee and ankle extensors reach at their
+joints' extension stops, the ankle extensor #5's proportional-valve area, and the knee's extension
+stop θ_K0 (the knee angle at q_knee = 0; the ankle's θ_A0 follows it, so the foot keeps its angle
+to the thigh; session 10 found the assumed 170° leaves eq. 11 without a root). Each candidate first
+has to meet §5.2.3 (the swing leg's PID reaches Table 3's late pressures within 200 ms); then it
+runs `slip` on `--seeds` for `--seconds` after release, and on `--perturbed-seeds` in an env with
+`--randomize`'s PAM and valve spread and `--latency`'s sensing delay (the same seeds, so the same
+draws, for every candidate). The score per trial rewards >= 3 steps, time walking (time standing,
+with fewer steps, counts 0.3 of it: since session 11, when a search found standing still 8 s the
+best), alternating touchdowns and a swing near the paper's 0.721 s, and penalizes a front foot
+touching the ground in the hold or right after release, and flight; `--m-shape W` adds W times a
+score of the M of Fig. 10 in the mean stance force over all trials (humps near 1.1 body weights, a
+dip between them, no impact peak); `--root-weight W` adds W times the share of stance samples in
+which eq. 11 has a root for P_m6 (the SLIP controller acting continuously rather than at a pressure
+end; session 11). `--gate-walks N` makes the nominal walk a constraint: the perturbed trials run
+(and count) only for a candidate whose nominal trials walk `--seconds` in at least N, with a mean
+gait cycle of at least `--gate-cycle` and a mean alternation of at least `--gate-alternation`
+(their shortfalls are also penalized, 10 per s and per unit); the others score their perturbed
+trials as falls at once. Session 5's numbers came from five runs of this search's throwaway form
+(the same genes and scores, 4-8 seeds of 6-10 s, from the session-4 lead); session 8's
+(`biped.PARAMS`) from gated runs on a 5 ms delay (docs/notes/issue_8.md, sessions 5, 7, 8). It
+starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON list in NAMES order):
     OMP_NUM_THREADS=1 python benchmarks/biped_walk_search.py [--generations 30] [--seeds 60 ... 67]
         [--perturbed-seeds 68 ... 75 --latency 0.005 [--gate-walks 6 --gate-cycle 0.94
         --gate-alternation 0.81]]
 
-A candidate's numbers are written into the one `biped.PARAMS` instance that the env, the
-controller and the model functions read (a frozen dataclass, so with object.__setattr__), the
-start pose, ropes and thigh angle are re-derived from it: run this script in its own process.
-Prints one JSON line per candidate.
+A candidate's numbers are written into the one `biped.PARAMS` instance that the env, the controller
+and the model functions read (a frozen dataclass, so with object.__setattr__), the start pose,
+ropes and the thigh, shank and foot angles are re-derived from it: run this script in its own
+process. Prints one JSON line per candidate.
 """
 
 import argparse
@@ -44,10 +48,13 @@ from pam_envs.baselines.biped_walk import TABLE3_LATE, SlipParams, SlipWalker
 from pam_envs.robots import biped
 
 NAMES = ("theta_h0_deg", "hip_radius", "hip_contraction", "hold_press", "r3", "r4", "r5", "r6",
-         "solenoid_area", "lowest_margin", "damping", "c4", "c5", "prop_area_5")
-LOW = np.array([80.0, 0.0035, 0.06, 0.0, 0.009, 0.012, 0.015, 0.012, 3.5e-6, 0.004, 100.0, 0.24, 0.24, 5.0e-6])
-HIGH = np.array([92.0, 0.0110, 0.28, 0.016, 0.015, 0.026, 0.034, 0.024, 5.5e-6, 0.030, 400.0, 0.36, 0.36, 1.0e-5])
+         "solenoid_area", "lowest_margin", "damping", "c4", "c5", "prop_area_5", "theta_k0_deg")
+LOW = np.array([70.0, 0.0035, 0.06, 0.0, 0.009, 0.012, 0.015, 0.012, 3.5e-6, 0.004, 100.0, 0.24, 0.24, 5.0e-6,
+                150.0])
+HIGH = np.array([92.0, 0.0110, 0.28, 0.016, 0.015, 0.026, 0.034, 0.024, 5.5e-6, 0.030, 400.0, 0.36, 0.36, 1.0e-5,
+                 175.0])
 WEIGHT = biped.PARAMS.total_mass * 9.81  # N
+FOOT_FROM_KNEE = biped.BipedParams().theta_a0 - biped.BipedParams().theta_k0  # rad: θ_A0 - θ_K0, kept
 
 
 def current():
@@ -55,14 +62,15 @@ def current():
     p = biped.PARAMS
     return np.array([np.degrees(p.theta_h0), p.pam_radius[0], p.range_contraction[0], p.hold_press,
                      *p.pam_radius[2:], p.solenoid_area, SlipParams().lowest_margin, p.damping,
-                     *p.range_contraction[3:5], p.prop_area[4]])
+                     *p.range_contraction[3:5], p.prop_area[4], np.degrees(p.theta_k0)])
 
 
 def set_params(x):
     """Write candidate `x` (NAMES order) into biped.PARAMS and re-derive what depends on it."""
-    th, hip_r, hip_c, press, r3, r4, r5, r6, solenoid, _, damping, c4, c5, prop = x
+    th, hip_r, hip_c, press, r3, r4, r5, r6, solenoid, _, damping, c4, c5, prop, tk = x
     contraction, area = biped.PARAMS.range_contraction, biped.PARAMS.prop_area
-    values = {"theta_h0": float(np.radians(th)), "pam_radius": (hip_r, hip_r, r3, r4, r5, r6),
+    values = {"theta_h0": float(np.radians(th)), "theta_k0": float(np.radians(tk)),
+              "theta_a0": float(np.radians(tk) + FOOT_FROM_KNEE), "pam_radius": (hip_r, hip_r, r3, r4, r5, r6),
               "range_contraction": (hip_c, hip_c, contraction[2], c4, c5, contraction[5]),
               "hold_press": press, "solenoid_area": solenoid, "damping": damping,
               "prop_area": (*area[:4], prop, area[5])}
@@ -74,14 +82,17 @@ def set_params(x):
 
 
 def make_env(**kwargs):
-    """The env with the thighs at the candidate's θ_H0, and the model's constants that MuJoCo
-    derives from the reference pose (the constraint solver's inverse weights, tendon lengths)
-    recomputed for it, as compiling an MJCF with that angle would (until session 8 they were
-    left at the MJCF's angle, so a candidate scored slightly differently from its commit)."""
+    """The env with the thighs at the candidate's θ_H0 and the shanks and feet at its θ_K0, θ_A0
+    (the reference pose: the joints' zero, so the knee's extension stop), and the model's constants
+    that MuJoCo derives from the reference pose (the constraint solver's inverse weights, tendon
+    lengths) recomputed for it, as compiling an MJCF with those angles would (until session 8 they
+    were left at the MJCF's angle, so a candidate scored slightly differently from its commit)."""
     env = bw.BipedWalkEnv(**kwargs)
-    half = biped.PARAMS.theta_h0 / 2
+    p = biped.PARAMS
+    turns = {"thigh": p.theta_h0, "shank": np.pi - p.theta_k0, "foot": p.theta_a0 - np.pi}  # MJCF euler y
     for leg in biped.LEGS:
-        env.model.body_quat[env.model.body(f"thigh_{leg}").id] = [np.cos(half), 0.0, np.sin(half), 0.0]
+        for body, angle in turns.items():
+            env.model.body_quat[env.model.body(f"{body}_{leg}").id] = [np.cos(angle / 2), 0.0, np.sin(angle / 2), 0.0]
     mujoco.mj_setConst(env.model, env.data)
     return env
 
@@ -111,14 +122,16 @@ def trial(x, seed, seconds, **env_kwargs):
     """One `slip` episode of candidate `x` (`env_kwargs` to the env: `randomize`, `latency`, ...):
     the metrics, the time walked, the airborne fraction, the front foot's largest force in the
     last half of the hold, the back foot's mean force over its last 0.1 s (N), the front foot's
-    first touchdown after release (s) and the vertical force of each complete stance of at least
-    0.15 s resampled to 20 points (body weights)."""
+    first touchdown after release (s), the vertical force of each complete stance of at least
+    0.15 s resampled to 20 points (body weights), and the share of the stance samples in which
+    eq. 11 has a root for P_m6 in [0, supply] (`root_share`)."""
     set_params(x)
     env = make_env(**env_kwargs)
     policy = SlipWalker(SlipParams(lowest_margin=float(x[9])))
+    law = biped.force_law(biped.PARAMS)
     obs, _ = env.reset(seed=seed)
     airborne, released, front, back, first = 0, 0, 0.0, [], 9.0
-    on, vertical = [], []
+    on, vertical, roots = [], [], []
     for _ in range(int((env.hold_s + seconds) / env.control_dt)):
         obs, _, terminated, _, info = env.step(policy.predict(obs)[0])
         if info["released"]:
@@ -128,6 +141,8 @@ def trial(x, seed, seconds, **env_kwargs):
                 first = env.time - env.hold_s
             on.append(info["stance"])
             vertical.append(info["grf"][:, 1] / WEIGHT)
+            roots += [has_slip_root(obs[3 * leg:3 * leg + 3], obs[12 + 6 * leg:18 + 6 * leg], law)
+                      for leg in range(2) if policy.phase[leg].startswith("stance")]
         elif env.time > env.hold_s / 2:
             front = max(front, float(info["grf"][0, 1]))
             back.append(float(info["grf"][1, 1]))
@@ -135,9 +150,21 @@ def trial(x, seed, seconds, **env_kwargs):
             break
     return {**info["metrics"], "walked_s": env.time - env.hold_s, "airborne": airborne / max(released, 1),
             "front_hold_n": front, "back_hold_n": float(np.mean(back[-20:])), "first_front_s": first,
+            "root_share": float(np.mean(roots)) if roots else 0.0,
             "profiles": [p for leg in range(2) for p in biped.stance_profiles(
                 np.array(on)[:, leg], np.array(vertical)[:, leg], points=20,
                 min_samples=round(0.15 * biped.PARAMS.sensing_hz))]}
+
+
+def has_slip_root(q, p_gauge, law):
+    """Whether eq. 11 has a root for P_m6 in [0, supply] at the leg's joint offsets `q` and gauge
+    pressures `p_gauge` (6 entries; #6 ignored) under the force law `law`: its residual changes
+    sign between the ends (P_m6 enters through the ankle stiffness alone)."""
+    pressures = np.tile(np.asarray(p_gauge, dtype=float), (2, 1))
+    pressures[:, 5] = 0.0, biped.PARAMS.supply_pressure
+    stiffness = biped.joint_torque_and_stiffness(q, pressures, law)[1]
+    low, high = (biped.slip_residual(q, k[1], k[2]) for k in stiffness)
+    return bool(low * high < 0.0)
 
 
 def score(m, seconds, walk_weight):
@@ -145,10 +172,11 @@ def score(m, seconds, walk_weight):
     foot landing after a swing, then >= 3 steps, time walking, alternation, no flight, swing and
     stance near the paper's (000 §6: 0.721, 0.853 s)."""
     s = -3.0 * (m["front_hold_n"] > 1.0) - min(m["front_hold_n"], 100.0) / 25.0 - (m["back_hold_n"] < 20.0)
-    s += walk_weight * m["walked_s"] - 3.0 * (m["first_front_s"] < 0.1)
+    s -= 3.0 * (m["first_front_s"] < 0.1)
     if m["steps"] < 3:
         return s + m["steps"] - 10.0 + 0.3 * m["walked_s"]
-    s += 3.0 + 0.4 * min(m["walked_s"], seconds) + 2.0 * m["alternating_fraction"] - 8.0 * m["airborne"]
+    s += walk_weight * m["walked_s"] + 3.0 + 0.4 * min(m["walked_s"], seconds) + 2.0 * m["alternating_fraction"]
+    s -= 8.0 * m["airborne"]
     return s - 5.0 * abs(np.log(max(m["swing_s"], 0.02) / 0.721)) - abs(np.log(max(m["stance_s"], 0.02) / 0.853))
 
 
@@ -175,6 +203,8 @@ def main():
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--walk-weight", type=float, default=3.0)
     parser.add_argument("--m-shape", type=float, default=4.0, help="weight of the Fig. 10 M score (0: off)")
+    parser.add_argument("--root-weight", type=float, default=0.0,
+                        help="weight of the share of stance samples in which eq. 11 has a root (0: off)")
     parser.add_argument("--start", help="JSON list in NAMES order (default: the shipped numbers)")
     parser.add_argument("--randomize", type=float, default=0.0, help="the env's PAM and valve spread in the perturbed trials")
     parser.add_argument("--latency", type=float, default=0.0, help="the env's sensing delay (s) in the perturbed trials")
@@ -215,9 +245,11 @@ def main():
                 walks = all(m["steps"] >= 3 for m in trials) and np.mean([m["walked_s"] for m in trials]) >= 2.0
                 if args.m_shape:
                     total += args.m_shape * shape if walks and shape is not None else -6.0
+                root_share = float(np.mean([m["root_share"] for m in trials]))
+                total += args.root_weight * root_share * walks
                 losses.append(-total)
                 row.update(steps=[m["steps"] for m in trials], walked_s=[round(m["walked_s"], 2) for m in trials],
-                           swing_s=[round(m["swing_s"], 3) for m in trials], m_score=shape,
+                           swing_s=[round(m["swing_s"], 3) for m in trials], m_score=shape, root_share=root_share,
                            nominal_cycle_s=cycle, nominal_alternation=alternation)
             print(json.dumps({"loss": round(losses[-1], 3), **row}), flush=True)
         es.tell(unit, losses)
