@@ -118,13 +118,14 @@ def pid_reach(x):
     return float(reached.max())
 
 
-def trial(x, seed, seconds, **env_kwargs):
+def trial(x, seed, seconds, count_roots=False, **env_kwargs):
     """One `slip` episode of candidate `x` (`env_kwargs` to the env: `randomize`, `latency`, ...):
     the metrics, the time walked, the airborne fraction, the front foot's largest force in the
     last half of the hold, the back foot's mean force over its last 0.1 s (N), the front foot's
     first touchdown after release (s), the vertical force of each complete stance of at least
-    0.15 s resampled to 20 points (body weights), and the share of the stance samples in which
-    eq. 11 has a root for P_m6 in [0, supply] (`root_share`)."""
+    0.15 s resampled to 20 points (body weights), and, with `count_roots`, the share of the stance
+    samples in which eq. 11 has a root for P_m6 in [0, supply] (`root_share`; about half a
+    trial's time, so counted only when scored)."""
     set_params(x)
     env = make_env(**env_kwargs)
     policy = SlipWalker(SlipParams(lowest_margin=float(x[9])))
@@ -142,7 +143,7 @@ def trial(x, seed, seconds, **env_kwargs):
             on.append(info["stance"])
             vertical.append(info["grf"][:, 1] / WEIGHT)
             roots += [has_slip_root(obs[3 * leg:3 * leg + 3], obs[12 + 6 * leg:18 + 6 * leg], law)
-                      for leg in range(2) if policy.phase[leg].startswith("stance")]
+                      for leg in range(2) if count_roots and policy.phase[leg].startswith("stance")]
         elif env.time > env.hold_s / 2:
             front = max(front, float(info["grf"][0, 1]))
             back.append(float(info["grf"][1, 1]))
@@ -231,12 +232,13 @@ def main():
             if reach > 0.2:  # misses §5.2.3's 200 ms: not a candidate
                 losses.append(100.0 + reach)
             else:
-                trials = [trial(x, seed, args.seconds) for seed in args.seeds]
+                count = args.root_weight > 0
+                trials = [trial(x, seed, args.seconds, count) for seed in args.seeds]
                 walked = sum(m["walked_s"] >= args.seconds - 0.01 for m in trials)
                 cycle = float(np.nanmean([m["gait_cycle_s"] for m in trials])) if trials else np.nan
                 alternation = float(np.mean([m["alternating_fraction"] for m in trials])) if trials else np.nan
                 if walked >= args.gate_walks and not (cycle < args.gate_cycle or alternation < args.gate_alternation):
-                    trials += [trial(x, seed, args.seconds, **perturbed) for seed in args.perturbed_seeds]
+                    trials += [trial(x, seed, args.seconds, count, **perturbed) for seed in args.perturbed_seeds]
                 else:  # the nominal walk is the constraint: the perturbed trials count as falls at once
                     trials += [{**trials[0], "steps": 0, "walked_s": 0.0, "profiles": []} for _ in args.perturbed_seeds]
                 total = float(np.mean([score(m, args.seconds, args.walk_weight) for m in trials]))
@@ -245,8 +247,9 @@ def main():
                 walks = all(m["steps"] >= 3 for m in trials) and np.mean([m["walked_s"] for m in trials]) >= 2.0
                 if args.m_shape:
                     total += args.m_shape * shape if walks and shape is not None else -6.0
-                root_share = float(np.mean([m["root_share"] for m in trials]))
-                total += args.root_weight * root_share * walks
+                root_share = float(np.mean([m["root_share"] for m in trials])) if count else None
+                if count:
+                    total += args.root_weight * root_share * walks
                 losses.append(-total)
                 row.update(steps=[m["steps"] for m in trials], walked_s=[round(m["walked_s"], 2) for m in trials],
                            swing_s=[round(m["swing_s"], 3) for m in trials], m_score=shape, root_share=root_share,
