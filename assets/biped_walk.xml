@@ -34,21 +34,21 @@
       <site name="hip_front_left_a" pos="0.04 0.07 0.04" size="0.008" rgba="0.9 0.6 0.1 1"/>
       <site name="hip_back_right_a" pos="-0.06 -0.07 0.04" size="0.008" rgba="0.9 0.6 0.1 1"/>
       <site name="hip_front_right_a" pos="0.04 -0.07 0.04" size="0.008" rgba="0.9 0.6 0.1 1"/>
-      <body name="thigh_left" pos="0 0.07 0" euler="0 83.39 0">
+      <body name="thigh_left" pos="0 0.07 0" euler="0 71.354 0">
         <joint name="hip_left" range="-10 10"/>
         <geom name="thigh_left" type="capsule" fromto="0 0 0 0.4 0 0" size="0.012" mass="0.45" rgba="0.55 0.6 0.7 1"/>
         <site name="hip_back_left_b" pos="0.2 0 -0.03" size="0.008" rgba="0.9 0.6 0.1 1"/>
         <site name="hip_front_left_b" pos="0.2 0 0.03" size="0.008" rgba="0.9 0.6 0.1 1"/>
         <site name="knee_flex_left_a" pos="0.306 0 -0.02" size="0.008" rgba="0.9 0.6 0.1 1"/>
         <site name="knee_ext_left_a" pos="0.104 0 0.014" size="0.008" rgba="0.9 0.6 0.1 1"/>
-        <body name="shank_left" pos="0.4 0 0" euler="0 10 0">
+        <body name="shank_left" pos="0.4 0 0" euler="0 15.68 0">
           <joint name="knee_left" range="0 50"/>
           <geom name="shank_left" type="capsule" fromto="0 0 0 0.4 0 0" size="0.011" mass="0.35" rgba="0.55 0.6 0.7 1"/>
           <site name="knee_flex_left_b" pos="0.082 0 -0.022" size="0.008" rgba="0.9 0.6 0.1 1"/>
           <site name="knee_ext_left_b" pos="-0.037 0 0.035" size="0.008" rgba="0.9 0.6 0.1 1"/>
           <site name="ankle_ext_left_a" pos="0.144 0 0" size="0.008" rgba="0.9 0.6 0.1 1"/>
           <site name="ankle_flex_left_a" pos="0.313 0 0.006" size="0.008" rgba="0.9 0.6 0.1 1"/>
-          <body name="foot_left" pos="0.4 0 0" euler="0 -85 0">
+          <body name="foot_left" pos="0.4 0 0" euler="0 -90.68 0">
             <joint name="ankle_left" range="-15 30"/>
             <geom name="sole_left" type="capsule" fromto="-0.01464 0 -0.077755 0.16 0 0" size="0.006" mass="0.2" contype="0" conaffinity="0" rgba="0.55 0.6 0.7 1"/>
             <geom name="toe_left" class="pad" pos="0.16 0 0"/>
@@ -60,21 +60,21 @@
           </body>
         </body>
       </body>
-      <body name="thigh_right" pos="0 -0.07 0" euler="0 83.39 0">
+      <body name="thigh_right" pos="0 -0.07 0" euler="0 71.354 0">
         <joint name="hip_right" range="-10 10"/>
         <geom name="thigh_right" type="capsule" fromto="0 0 0 0.4 0 0" size="0.012" mass="0.45" rgba="0.45 0.5 0.6 1"/>
         <site name="hip_back_right_b" pos="0.2 0 -0.03" size="0.008" rgba="0.9 0.6 0.1 1"/>
         <site name="hip_front_right_b" pos="0.2 0 0.03" size="0.008" rgba="0.9 0.6 0.1 1"/>
         <site name="knee_flex_right_a" pos="0.306 0 -0.02" size="0.008" rgba="0.9 0.6 0.1 1"/>
         <site name="knee_ext_right_a" pos="0.104 0 0.014" size="0.008" rgba="0.9 0.6 0.1 1"/>
-        <body name="shank_right" pos="0.4 0 0" euler="0 10 0">
+        <body name="shank_right" pos="0.4 0 0" euler="0 15.68 0">
           <joint name="knee_right" range="0 50"/>
           <geom name="shank_right" type="capsule" fromto="0 0 0 0.4 0 0" size="0.011" mass="0.35" rgba="0.45 0.5 0.6 1"/>
           <site name="knee_flex_right_b" pos="0.082 0 -0.022" size="0.008" rgba="0.9 0.6 0.1 1"/>
           <site name="knee_ext_right_b" pos="-0.037 0 0.035" size="0.008" rgba="0.9 0.6 0.1 1"/>
           <site name="ankle_ext_right_a" pos="0.144 0 0" size="0.008" rgba="0.9 0.6 0.1 1"/>
           <site name="ankle_flex_right_a" pos="0.313 0 0.006" size="0.008" rgba="0.9 0.6 0.1 1"/>
-          <body name="foot_right" pos="0.4 0 0" euler="0 -85 0">
+          <body name="foot_right" pos="0.4 0 0" euler="0 -90.68 0">
             <joint name="ankle_right" range="-15 30"/>
             <geom name="sole_right" type="capsule" fromto="-0.01464 0 -0.077755 0.16 0 0" size="0.006" mass="0.2" contype="0" conaffinity="0" rgba="0.45 0.5 0.6 1"/>
             <geom name="toe_right" class="pad" pos="0.16 0 0"/>

@@ -36,7 +36,7 @@ class SlipParams:
     # after touchdown = past the lowest point (1.45°, 1.28° in sessions 5-7; a smaller margin,
     # 0.23° until session 5, fires at the touchdown bounce's local minimum, at 13 % of the stance,
     # docs/notes/issue_8.md); from benchmarks/biped_walk_search.py
-    lowest_margin: float = 0.025262
+    lowest_margin: float = 0.012718
     slip_on: float = 1.0  # 1: SLIP controller of PAM #6 in stance; 0: its valves closed
 
     GENES = ("support_time_scale", "swing_time_scale", "lowest_margin")  # what GA / CMA-ES tune

@@ -159,12 +159,12 @@ def main():
 
 
 def angle_stats(rows, until):
-    """Mean, variance and maximum of eq. 15's angle (deg) over a trace's stance samples (switch on,
-    vertical GRF > 1 N, as the env's statistics) in the first `until` seconds after release."""
-    early = rows[:, 0] - rows[0, 0] < until
-    on = (rows[:, 7:9] > 0.5) & (rows[:, [2, 4]] > 1.0) & early[:, None]
-    angles = rows[:, 5:7][on]
-    return (angles.mean(), angles.var(), angles.max()) if angles.size else (0.0, 0.0, 0.0)
+    """Fig. 12's mean, variance and maximum of eq. 15's angle (deg; biped.angle_stats) over a
+    trace's stance samples (switch on, vertical GRF > 1 N, as the env's statistics) in the first
+    `until` seconds after release."""
+    on = (rows[:, 7:9] > 0.5) & (rows[:, [2, 4]] > 1.0)
+    times = np.broadcast_to(rows[:, :1] - rows[0, 0], on.shape)
+    return biped.angle_stats(times[on], rows[:, 5:7][on], until)
 
 
 def stances(rows, leg, axis=2):

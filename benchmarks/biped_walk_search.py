@@ -17,14 +17,17 @@ touching the ground in the hold or right after release, and flight; `--m-shape W
 score of the M of Fig. 10 in the mean stance force over all trials (humps near 1.1 body weights, a
 dip between them, no impact peak); `--root-weight W` adds W times the share of stance samples in
 which eq. 11 has a root for P_m6 (the SLIP controller acting continuously rather than at a pressure
-end; session 11). `--gate-walks N` makes the nominal walk a constraint: the perturbed trials run
-(and count) only for a candidate whose nominal trials walk `--seconds` in at least N, with a mean
-gait cycle of at least `--gate-cycle` and a mean alternation of at least `--gate-alternation`
-(their shortfalls are also penalized, 10 per s and per unit); the others score their perturbed
-trials as falls at once. Session 5's numbers came from five runs of this search's throwaway form
-(the same genes and scores, 4-8 seeds of 6-10 s, from the session-4 lead); session 8's
-(`biped.PARAMS`) from gated runs on a 5 ms delay (docs/notes/issue_8.md, sessions 5, 7, 8). It
-starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON list in NAMES order):
+end; session 11); `--fig12-weight W` adds W times the share of Fig. 12's comparisons with `slip_off`
+(run on the nominal seeds too) that `slip` wins (session 12). `--gate-walks N` makes the nominal
+walk a constraint: the perturbed trials run (and count) only for a candidate whose nominal trials
+walk `--seconds` in at least N, with a mean gait cycle of at least `--gate-cycle` and a mean
+alternation of at least `--gate-alternation` (their shortfalls are also penalized, 10 per s and
+per unit); the others score their perturbed trials as falls at once. Session 5's numbers came from five runs of this search's throwaway form
+(the same genes and scores, 4-8 seeds of 6-10 s, from the session-4 lead); session 8's from
+gated runs on a 5 ms delay; session 12's (`biped.PARAMS`, the knee flexed) from a run with
+`--fig12-weight 30 --gate-cycle 1.0` from session 11's lead (docs/notes/issue_8.md, sessions 5,
+7, 8, 11, 12). It starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON list in
+NAMES order):
     OMP_NUM_THREADS=1 python benchmarks/biped_walk_search.py [--generations 30] [--seeds 60 ... 67]
         [--perturbed-seeds 68 ... 75 --latency 0.005 [--gate-walks 6 --gate-cycle 0.94
         --gate-alternation 0.81]]
@@ -118,21 +121,24 @@ def pid_reach(x):
     return float(reached.max())
 
 
-def trial(x, seed, seconds, count_roots=False, **env_kwargs):
-    """One `slip` episode of candidate `x` (`env_kwargs` to the env: `randomize`, `latency`, ...):
+def trial(x, seed, seconds, count_roots=False, slip_on=1.0, **env_kwargs):
+    """One `slip` episode (`slip_off` with `slip_on` 0) of candidate `x` (`env_kwargs` to the env:
+    `randomize`, `latency`, ...):
     the metrics, the time walked, the airborne fraction, the front foot's largest force in the
     last half of the hold, the back foot's mean force over its last 0.1 s (N), the front foot's
     first touchdown after release (s), the vertical force of each complete stance of at least
-    0.15 s resampled to 20 points (body weights), and, with `count_roots`, the share of the stance
+    0.15 s resampled to 20 points (body weights), eq. 15's angle (deg) per counted stance sample
+    (switch on, vertical GRF > 1 N, as the env's statistics) and its time after release (s), and,
+    with `count_roots`, the share of the stance
     samples in which eq. 11 has a root for P_m6 in [0, supply] (`root_share`; about half a
     trial's time, so counted only when scored)."""
     set_params(x)
     env = make_env(**env_kwargs)
-    policy = SlipWalker(SlipParams(lowest_margin=float(x[9])))
+    policy = SlipWalker(SlipParams(lowest_margin=float(x[9]), slip_on=slip_on))
     law = biped.force_law(biped.PARAMS)
     obs, _ = env.reset(seed=seed)
     airborne, released, front, back, first = 0, 0, 0.0, [], 9.0
-    on, vertical, roots = [], [], []
+    on, vertical, roots, angles = [], [], [], []
     for _ in range(int((env.hold_s + seconds) / env.control_dt)):
         obs, _, terminated, _, info = env.step(policy.predict(obs)[0])
         if info["released"]:
@@ -142,6 +148,8 @@ def trial(x, seed, seconds, count_roots=False, **env_kwargs):
                 first = env.time - env.hold_s
             on.append(info["stance"])
             vertical.append(info["grf"][:, 1] / WEIGHT)
+            counted = info["stance"] & (info["grf"][:, 1] > 1.0)
+            angles += [(env.time - env.hold_s, a) for a in info["grf_com_angle_deg"][counted]]
             roots += [has_slip_root(obs[3 * leg:3 * leg + 3], obs[12 + 6 * leg:18 + 6 * leg], law)
                       for leg in range(2) if count_roots and policy.phase[leg].startswith("stance")]
         elif env.time > env.hold_s / 2:
@@ -151,7 +159,7 @@ def trial(x, seed, seconds, count_roots=False, **env_kwargs):
             break
     return {**info["metrics"], "walked_s": env.time - env.hold_s, "airborne": airborne / max(released, 1),
             "front_hold_n": front, "back_hold_n": float(np.mean(back[-20:])), "first_front_s": first,
-            "root_share": float(np.mean(roots)) if roots else 0.0,
+            "root_share": float(np.mean(roots)) if roots else 0.0, "angles": np.array(angles).reshape(-1, 2),
             "profiles": [p for leg in range(2) for p in biped.stance_profiles(
                 np.array(on)[:, leg], np.array(vertical)[:, leg], points=20,
                 min_samples=round(0.15 * biped.PARAMS.sensing_hz))]}
@@ -166,6 +174,17 @@ def has_slip_root(q, p_gauge, law):
     stiffness = biped.joint_torque_and_stiffness(q, pressures, law)[1]
     low, high = (biped.slip_residual(q, k[1], k[2]) for k in stiffness)
     return bool(low * high < 0.0)
+
+
+def fig12_share(x, nominal, args):
+    """The share of Fig. 12's comparisons (biped.fig12_smaller: mean, variance, maximum over the
+    same window, mean and variance over whole episodes) that `slip` wins against `slip_off` on the
+    nominal seeds; `nominal` the `slip` trials on `args.seeds`."""
+    wins = []
+    for m, seed in zip(nominal, args.seeds):
+        off = trial(x, seed, args.seconds, slip_on=0.0)
+        wins.append(biped.fig12_smaller(*m["angles"].T, m["walked_s"], *off["angles"].T, off["walked_s"]))
+    return float(np.mean(wins))
 
 
 def score(m, seconds, walk_weight):
@@ -206,6 +225,8 @@ def main():
     parser.add_argument("--m-shape", type=float, default=4.0, help="weight of the Fig. 10 M score (0: off)")
     parser.add_argument("--root-weight", type=float, default=0.0,
                         help="weight of the share of stance samples in which eq. 11 has a root (0: off)")
+    parser.add_argument("--fig12-weight", type=float, default=0.0,
+                        help="weight of the share of Fig. 12's comparisons with slip_off won on the nominal seeds (0: off)")
     parser.add_argument("--start", help="JSON list in NAMES order (default: the shipped numbers)")
     parser.add_argument("--randomize", type=float, default=0.0, help="the env's PAM and valve spread in the perturbed trials")
     parser.add_argument("--latency", type=float, default=0.0, help="the env's sensing delay (s) in the perturbed trials")
@@ -250,9 +271,12 @@ def main():
                 root_share = float(np.mean([m["root_share"] for m in trials])) if count else None
                 if count:
                     total += args.root_weight * root_share * walks
+                fig12 = fig12_share(x, trials[:len(args.seeds)], args) if args.fig12_weight else None
+                if args.fig12_weight:
+                    total += args.fig12_weight * fig12 * walks
                 losses.append(-total)
                 row.update(steps=[m["steps"] for m in trials], walked_s=[round(m["walked_s"], 2) for m in trials],
-                           swing_s=[round(m["swing_s"], 3) for m in trials], m_score=shape, root_share=root_share,
+                           swing_s=[round(m["swing_s"], 3) for m in trials], m_score=shape, root_share=root_share, fig12=fig12,
                            nominal_cycle_s=cycle, nominal_alternation=alternation)
             print(json.dumps({"loss": round(losses[-1], 3), **row}), flush=True)
         es.tell(unit, losses)

@@ -206,7 +206,10 @@ def test_slip_off_closes_pam6_in_stance():
 
 
 def test_pneumatic_step_is_converged():
-    """The chamber/valve integration at the env's pneumatic_dt follows a 5x finer one."""
+    """The chamber/valve integration at the env's pneumatic_dt follows the finest the env allows,
+    the physics step (0.5 ms), within 3 % of supply through supply, PID and exhaust phases (the
+    hip PAMs' 60 Hz PID loops are the most sensitive: 0.8 % here, 3.7 % at the 2.5 ms step used
+    until session 12)."""
 
     class Fine(BipedWalkEnv):
         pneumatic_dt = 0.0005
@@ -245,11 +248,13 @@ def walk(name, seed, seconds=4.0, **env_kwargs):
     """`name`'s metrics over `seconds` after release (in `BipedWalkEnv(**env_kwargs)`), the front
     (left) foot's first touchdown after release (s; inf if none), and the vertical force of each
     complete stance of at least 0.15 s (the trailing toe's 15-45 ms re-touches left out), in body
-    weights, resampled to 20 points."""
+    weights, resampled to 20 points, and eq. 15's angle (deg) per counted stance sample (as the
+    env's statistics: switch on, vertical GRF > 1 N) with its time after release (s), and the time
+    walked (s)."""
     env = BipedWalkEnv(**env_kwargs)
     policy = make_baseline("PAM/BipedWalk-v0", name)
     observation, _ = env.reset(seed=seed)
-    first_front, on, vertical = np.inf, [], []
+    first_front, on, vertical, angles = np.inf, [], [], []
     for _ in range(round((env.hold_s + seconds) / env.control_dt)):
         observation, _, terminated, _, info = env.step(policy.predict(observation)[0])
         if info["released"]:
@@ -257,12 +262,15 @@ def walk(name, seed, seconds=4.0, **env_kwargs):
                 first_front = env.time - env.hold_s
             on.append(info["stance"])
             vertical.append(info["grf"][:, 1] / (PARAMS.total_mass * 9.81))
+            counted = info["stance"] & (info["grf"][:, 1] > 1.0)
+            angles += [(env.time - env.hold_s, a) for a in info["grf_com_angle_deg"][counted]]
         if terminated:
             break
     on, vertical = np.array(on), np.array(vertical)
     profiles = [p for leg in range(2) for p in biped.stance_profiles(
         on[:, leg], vertical[:, leg], points=20, min_samples=round(0.15 * PARAMS.sensing_hz))]
-    return {**info["metrics"], "first_front_touchdown_s": first_front, "stance_profiles": profiles}
+    return {**info["metrics"], "first_front_touchdown_s": first_front, "stance_profiles": profiles,
+            "angles": np.array(angles).reshape(-1, 2), "walked_s": env.time - env.hold_s}
 
 
 def test_slip_takes_three_steps_forward():
@@ -293,21 +301,35 @@ def test_slip_stance_force_is_m_shaped_around_body_weight(unseen_walks):
     """000 Fig. 10: the vertical GRF of a stance is M-shaped around body weight. Mean over every
     stance of the unseen seeds: two humps between 0.8 and 1.3 body weights with a dip at least
     0.05 below both (the model before session 5 had a single hump: its dip was its second hump).
-    The touchdown transient in the first 10 % stays below 1.75 body weights: session 9's soft
-    soles give 1.66 here, and on seeds 100-139 1.59 where MuJoCo's default contact gave 1.83
-    (docs/notes/issue_8.md); the paper's M has none."""
+    The paper's M has no touchdown transient; the first 10 % stays below 1.3 body weights:
+    session 12's flexed knee gives 1.09 on seeds 100-139, where the straight-kneed model before it
+    gave 1.59 (1.83 with MuJoCo's default contact; docs/notes/issue_8.md)."""
     humps = biped.stance_humps(np.mean([p for m in unseen_walks for p in m["stance_profiles"]], axis=0))
     assert 0.8 <= humps["first"] <= 1.3 and 0.8 <= humps["second"] <= 1.3, humps
     assert humps["dip"] <= min(humps["first"], humps["second"]) - 0.05, humps
-    assert humps["touchdown"] <= 1.75, humps
+    assert humps["touchdown"] <= 1.3, humps
+
+
+@pytest.mark.slow
+def test_slip_keeps_the_grf_closer_to_the_com_vector_than_slip_off(unseen_walks):
+    """000 Fig. 12: eq. 15's angle has a smaller mean, variance and maximum with the SLIP
+    controller. `slip_off` falls after one or two steps (the paper's walked), so each seed is
+    compared over the same window, from release to the earlier fall: over `slip`'s whole 10 s the
+    maximum grows with the steps sampled, the trailing toe dragged at the friction limit in each
+    double support (docs/notes/issue_8.md, session 12). The whole episodes' mean and variance are
+    smaller too. Each in >= 8 of the 10 unseen seeds."""
+    offs = [walk("slip_off", seed, seconds=10.0) for seed in range(100, 110)]
+    smaller = sum(biped.fig12_smaller(*on["angles"].T, on["walked_s"], *off["angles"].T, off["walked_s"])
+                  for on, off in zip(unseen_walks, offs))  # window: mean, variance, max; whole: mean, variance
+    assert np.all(smaller >= 8), smaller
 
 
 @pytest.mark.slow
 def test_slip_keeps_walking_with_a_5ms_sensing_delay():
     """The env's `latency` (every sensor one 200 Hz sample late): `slip` still takes >= 3 steps on
-    every unseen seed and walks 10 s on some. Session 8's search gated on the nominal walk chose
-    the robot's numbers for this; the numbers before it walked 10 s on none of seeds 0-19 with
-    the delay (docs/results/biped_walk.md, sixth pass)."""
+    every unseen seed and walks 10 s on most (8 of these 10, 35 of seeds 100-139). Session 8's
+    search first scored the delay; the numbers before it walked 10 s on none of seeds 0-19 with
+    it (docs/results/biped_walk.md, sixth pass)."""
     runs = [walk("slip", seed, seconds=10.0, latency=0.005) for seed in range(100, 110)]
     assert all(m["steps"] >= 3 for m in runs)
-    assert sum(not m["fell"] for m in runs) >= 3
+    assert sum(not m["fell"] for m in runs) >= 6

@@ -45,7 +45,7 @@ def test_paper_mass_height_and_joint_ranges(model):
         np.testing.assert_allclose(pad.solref, PARAMS.pad_solref)
         assert pad.size[0] == pytest.approx(PARAMS.contact_radius)
     q = np.array([0.0, PARAMS.stand_knee, 0.0])
-    hip_height = biped.foot_position(*biped.paper_angles(q))[1] + PARAMS.contact_radius
+    hip_height = np.hypot(*biped.foot_position(*biped.paper_angles(q))) + PARAMS.contact_radius  # over the toe
     body = m.geom("body")
     np.testing.assert_allclose(body.size, PARAMS.body_half_size)
     assert body.pos[2] == pytest.approx(PARAMS.body_com_height)
@@ -149,3 +149,21 @@ def test_stance_profiles_keep_only_complete_stances():
     assert len(profiles) == 1
     np.testing.assert_allclose(profiles[0], np.linspace(4.0, 7.0, 5))  # touchdown to liftoff
     assert len(biped.stance_profiles(on, force, points=5, min_samples=2)) == 2
+
+
+def test_fig12_compares_over_the_same_window_and_whole_episodes():
+    """`slip` walks 10 s with a small angle and one late 70° sample; `slip_off` falls at 2 s with
+    a larger, more spread angle: over the same window all three are smaller with `slip`, while
+    its whole-episode maximum would not be; the whole-episode mean and variance are."""
+    on_t = np.arange(0.0, 10.0, 0.005)
+    on_a = 10.0 + np.sin(on_t * 7.0)
+    on_a[np.searchsorted(on_t, 8.0)] = 70.0
+    off_t = np.arange(0.0, 2.0, 0.005)
+    off_a = 15.0 + 5.0 * np.sin(off_t * 7.0)
+    np.testing.assert_allclose(biped.angle_stats(off_t, off_a), (off_a.mean(), off_a.var(), off_a.max()))
+    assert biped.angle_stats(on_t, on_a, until=-1.0) == (0.0, 0.0, 0.0)
+    assert biped.angle_stats(on_t, on_a)[2] == 70.0 > off_a.max()
+    np.testing.assert_array_equal(biped.fig12_smaller(on_t, on_a, 10.0, off_t, off_a, 2.0), [True] * 5)
+    on_a[np.searchsorted(on_t, 1.0)] = 70.0  # now inside the window
+    np.testing.assert_array_equal(biped.fig12_smaller(on_t, on_a, 10.0, off_t, off_a, 2.0),
+                                  [True, True, False, True, True])

@@ -94,7 +94,10 @@ class BipedWalkEnv(PamMujocoEnv, EzPickle):
                      "double_support_s": 0.080, "fell": 0.0}
     pam_tendons = tuple(f"pam_{name}_{leg}" for leg in LEGS for name in PAM_NAMES)
     control_dt = 1.0 / PARAMS.sensing_hz  # 000 §3.2: 200 Hz
-    pneumatic_dt = 0.0025  # chamber and valve integration (the solenoid ramps over 2 steps)
+    # chamber and valve integration, the solenoid ramping over 5 steps: 1 ms since session 12,
+    # whose hip PAMs' 60 Hz PID loops (at the edge of their ripple) differed from the finest step,
+    # the physics' 0.5 ms, by 3.7 % of supply at 2.5 ms and 0.8 % at 1 ms (tests/test_biped_walk.py)
+    pneumatic_dt = 0.001
     camera_name = "side"
     tendon_offset = np.tile(biped.tendon_offsets(PARAMS), 2)  # m, ropes between PAMs and links
 

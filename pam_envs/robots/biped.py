@@ -58,17 +58,21 @@ class BipedParams:
     # lowered the touchdown transient and the trailing toe's re-touches and kept the walk;
     # docs/notes/issue_8.md)
     pad_solref: tuple = (0.03, 1.0)
-    # Reference pose (q = 0) of the eq. 1 angles, chosen so the standing leg is 0.85 m from hip to
-    # floor, the 0.97 m height with the body on top, and the foot flat (toe 20° below the ankle).
-    # rad, assumed: the hip range centred on the SLIP leg, the hip-toe line within about ±10° of
-    # the body's vertical over the hip range (83.2° before: a range forward of the body, which made
-    # it pitch forward, docs/notes/issue_8.md); from benchmarks/biped_walk_search.py (91.4° until
-    # session 5; its search scored on the M-shaped stance GRF moved the range forward; 83.09° until
-    # session 8, whose search gated on the nominal walk and scored on a 5 ms sensing delay)
-    theta_h0: float = np.radians(83.39)
-    theta_k0: float = np.radians(170.0)  # rad, assumed: knee at full extension (q_knee = 0)
-    theta_a0: float = np.radians(95.0)  # rad, assumed: ankle neutral
-    stand_knee: float = np.radians(20.0)  # rad, assumed: knee flexion when standing
+    # Reference pose (q = 0) of the eq. 1 angles: the standing leg (knee flexed by stand_knee) is
+    # 0.82 m from hip to toe, the height 0.97 m with the body on top, the body pitched 11.5° back
+    # to stand over the toe.
+    # rad, assumed: the hip range centred on the SLIP leg; from benchmarks/biped_walk_search.py
+    # (91.4° until session 5; 83.09° until session 8, 83.39° until session 12; the flexed-knee
+    # walkers of the searches with the knee stop as a gene sit at 71-79°, below the search's old
+    # 80° bound, docs/notes/issue_8.md sessions 11-12)
+    theta_h0: float = np.radians(71.354)
+    # rad, assumed: the knee's extension stop (q_knee = 0), short of straight, so that the zigzag
+    # leg's stance knee stays flexed (about 20°) and eq. 11 has its sign pattern (r_K < 0 < r_A);
+    # 170° until session 12 kept the stance knee straight, where eq. 11 has no root (sessions
+    # 10-11); same search
+    theta_k0: float = np.radians(164.32)
+    theta_a0: float = np.radians(89.32)  # rad: θ_K0 - 75°, the foot's angle to the thigh kept
+    stand_knee: float = np.radians(20.0)  # rad, assumed: knee flexion when standing (as in stance)
     # PAM attachment points (x along the link, z normal to it, in the link's MJCF frame), both
     # relative to the joint the PAM spans: one point on the parent link, one on the child link.
     # assumed: chosen (small searches, docs/results/biped_walk.md) so that the two hip PAMs have
@@ -99,12 +103,14 @@ class BipedParams:
     # volume); the extensors (#4, #5) carry the body weight, so are thicker than the flexors; from
     # CMA-ES runs scored on steps, time walking, alternation, swing and stance durations, no flight
     # and (session 5, `--m-shape`) the M of Fig. 10's stance force, then (session 8, `--gate-walks`)
-    # on walking under a 5 ms sensing delay as well (benchmarks/biped_walk_search.py,
-    # docs/results/biped_walk.md)
-    pam_radius: tuple = (0.0060396, 0.0060396, 0.013169, 0.02566, 0.033812, 0.020872)
+    # on walking under a 5 ms sensing delay as well, then (session 11, with θ_K0 a gene) on the
+    # share of stance samples where eq. 11 has a root and a gait cycle of at least 1 s, then
+    # (session 12, `--fig12-weight`) on Fig. 12's comparisons with `slip_off`
+    # (benchmarks/biped_walk_search.py, docs/results/biped_walk.md)
+    pam_radius: tuple = (0.0080131, 0.0080131, 0.014049, 0.016448, 0.033991, 0.013284)
     braid_angle: float = np.radians(34.4)  # rad, assumed: Chou ε_max = 1 - sqrt(β2/β1) = 0.30
     passive_stiffness: float = 300.0  # N/m, assumed: silicone tube (c1 of eq. 13), zero at rest length
-    damping: float = 396.34  # N s/m, assumed: braid friction (eq. 12 has none, 000 §7); same search
+    damping: float = 380.41  # N s/m, assumed: braid friction (eq. 12 has none, 000 §7); same search
     dead_volume: float = 15e-6  # m^3, assumed: tubing and valve manifold per muscle
     supply_pressure: float = 0.6e6  # Pa gauge, 000 §3.2
     # Rates, 000 §3.2
@@ -115,13 +121,14 @@ class BipedParams:
     # Table 3's pressures within 200 ms (000 §5.2.3; the hip PAMs keep a ±10 % ripple at 60 Hz)
     # m^2 per PAM #1-#6, assumed (see above): 5 mm^2 (the search's 3.9 raised to meet 200 ms),
     # and a larger valve on the ankle extensor #5, whose chamber is the largest (session 5's
-    # search with the 200 ms as a constraint; 5 mm^2 takes #5 0.28 s)
-    prop_area: tuple = (5.0e-6, 5.0e-6, 5.0e-6, 5.0e-6, 7.2075e-6, 5.0e-6)
+    # search with the 200 ms as a constraint; 5 mm^2 takes #5 0.28 s; session 11's search ran it
+    # to its 10 mm^2 bound; session 12's found 6.75 mm^2, within 2x the solenoid)
+    prop_area: tuple = (5.0e-6, 5.0e-6, 5.0e-6, 5.0e-6, 6.7518e-6, 5.0e-6)
     # the PID gains per m^3 of chamber (loop gain ~ kp area / volume, so every PAM's loop responds
     # alike): 2e-5 /Pa and 5e-5 /(Pa s) on a 50 cm^3 chamber
     prop_kp_per_volume: float = 0.4  # 1/(Pa m^3), assumed (see above)
     prop_ki_per_volume: float = 1.0  # 1/(Pa s m^3), assumed
-    solenoid_area: float = 4.2937e-6  # m^2, assumed: a small 3-port valve, "rapid and dynamic" (000 §3.2); same search
+    solenoid_area: float = 3.5924e-6  # m^2, assumed: a small 3-port valve, "rapid and dynamic" (000 §3.2); same search
     solenoid_switching: float = 0.005  # s, assumed: solenoid switching delay
     # Foot switches (000 §5.2: switch-type touch sensors), assumed thresholds and debouncing
     switch_on: float = 2.0  # N, assumed
@@ -139,16 +146,18 @@ class BipedParams:
     joint_damping: float = 0.29  # N m s/rad, assumed: bearing and rope friction; same search
     # contraction of each PAM #1-#6 at the end of its joint's range, assumed: the knee and ankle
     # PAMs about 28 % (~30 %, 000 §3.1: it "primarily determines the joint mobility ranges"; the
-    # knee and ankle extensors' 27.4 / 30.0 % from the searches); the hip PAMs are long
-    # (rest lengths 0.23 / 0.19 m, with ropes to their attachments), so the hip range takes only
-    # 7.5 % of their contraction: they keep their force at the range ends (Table 1 holds the front
-    # leg forward) and their spring is soft (K ~ r^2 / l0); same search
-    range_contraction: tuple = (0.075412, 0.075412, 0.28, 0.27367, 0.29972, 0.28)
+    # knee and ankle extensors' 29.6 / 31.4 % from the searches: #5 past the braid's 30 %, so it
+    # goes slack just before the plantarflexion stop); the hip PAMs are long (rest lengths
+    # 0.094 / 0.11 m, with ropes to their attachments), so the hip range takes only 15.2 % of their
+    # contraction: they keep their force at the range ends (Table 1 holds the front leg forward)
+    # and their spring is soft (K ~ r^2 / l0); same search
+    range_contraction: tuple = (0.15223, 0.15223, 0.28, 0.29558, 0.31409, 0.28)
     # m, assumed: the hands hold the body this far below the height where the back (right) foot
     # just touches in the start pose, so that foot is loaded and the front one in the air (000
     # §5.1). Session 4 swept 3-6.1 mm on the model before (4 mm: a front foot landing at once
-    # falls backwards); session 5's search chose 6.5 mm with the rest, session 8's 8.7 mm
-    hold_press: float = 0.0087375
+    # falls backwards); session 5's search chose 6.5 mm with the rest, session 8's 8.7 mm,
+    # session 12's 3.4 mm (the flexed knee loads the back foot at a smaller press)
+    hold_press: float = 0.0034393
 
     @property
     def leg_lengths(self) -> tuple[float, float, float]:
@@ -355,6 +364,25 @@ def stance_profiles(on, force, points: int = 50, min_samples: int = 4) -> list:
     edges = np.flatnonzero(np.diff(on.astype(int)))
     return [np.interp(np.linspace(0, 1, points), np.linspace(0, 1, end - start), force[start + 1:end + 1])
             for start, end in zip(edges[:-1], edges[1:]) if not on[start] and end - start >= min_samples]
+
+
+def angle_stats(times, angles, until=np.inf) -> tuple[float, float, float]:
+    """Fig. 12's statistics of eq. 15's angle (deg) sampled at `times` (s after release): mean,
+    variance (deg²) and maximum over the samples up to `until` s (zeros without a sample)."""
+    early = np.asarray(angles, dtype=float)[np.asarray(times, dtype=float) <= until]
+    return (float(early.mean()), float(early.var()), float(early.max())) if early.size else (0.0, 0.0, 0.0)
+
+
+def fig12_smaller(on_times, on_angles, on_walked, off_times, off_angles, off_walked) -> np.ndarray:
+    """Which of Fig. 12's statistics are smaller with the SLIP controller (`on_*`) than without
+    (`off_*`), each trial's angles sampled at its times (s after release) over the time it walked
+    (s): mean, variance and maximum over the same window (release to the earlier end: `slip_off`
+    falls after one or two steps where the paper's walked, and a maximum grows with the steps
+    sampled), then mean and variance over the whole episodes (5 booleans)."""
+    window = min(on_walked, off_walked)
+    on, off = angle_stats(on_times, on_angles, window), angle_stats(off_times, off_angles, window)
+    whole_on, whole_off = angle_stats(on_times, on_angles), angle_stats(off_times, off_angles)
+    return np.less([*on, *whole_on[:2]], [*off, *whole_off[:2]])
 
 
 def stance_humps(profile) -> dict:
