@@ -22,12 +22,12 @@ end; session 11); `--fig12-weight W` adds W times the share of Fig. 12's compari
 walk a constraint: the perturbed trials run (and count) only for a candidate whose nominal trials
 walk `--seconds` in at least N, with a mean gait cycle of at least `--gate-cycle` and a mean
 alternation of at least `--gate-alternation` (their shortfalls are also penalized, 10 per s and
-per unit); the others score their perturbed trials as falls at once. Session 5's numbers came from five runs of this search's throwaway form
-(the same genes and scores, 4-8 seeds of 6-10 s, from the session-4 lead); session 8's from
-gated runs on a 5 ms delay; session 12's (`biped.PARAMS`, the knee flexed) from a run with
-`--fig12-weight 30 --gate-cycle 1.0` from session 11's lead (docs/notes/issue_8.md, sessions 5,
-7, 8, 11, 12). It starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON list in
-NAMES order):
+per unit); the others score their perturbed trials as falls at once. Session 5's numbers came
+from five runs of this search's throwaway form (the same genes and scores, 4-8 seeds of 6-10 s,
+from the session-4 lead); session 8's from gated runs on a 5 ms delay; session 12's
+(`biped.PARAMS`, the knee flexed) from a run with `--fig12-weight 30 --gate-cycle 1.0` from
+session 11's lead (docs/notes/issue_8.md, sessions 5, 7, 8, 11, 12). It starts from the numbers
+in `biped.PARAMS` (or `--start FILE`, a JSON list in NAMES order):
     OMP_NUM_THREADS=1 python benchmarks/biped_walk_search.py [--generations 30] [--seeds 60 ... 67]
         [--perturbed-seeds 68 ... 75 --latency 0.005 [--gate-walks 6 --gate-cycle 0.94
         --gate-alternation 0.81]]
@@ -129,9 +129,8 @@ def trial(x, seed, seconds, count_roots=False, slip_on=1.0, **env_kwargs):
     first touchdown after release (s), the vertical force of each complete stance of at least
     0.15 s resampled to 20 points (body weights), eq. 15's angle (deg) per counted stance sample
     (switch on, vertical GRF > 1 N, as the env's statistics) and its time after release (s), and,
-    with `count_roots`, the share of the stance
-    samples in which eq. 11 has a root for P_m6 in [0, supply] (`root_share`; about half a
-    trial's time, so counted only when scored)."""
+    with `count_roots`, the share of the stance samples in which eq. 11 has a root for P_m6 in
+    [0, supply] (`root_share`; about half a trial's time, so counted only when scored)."""
     set_params(x)
     env = make_env(**env_kwargs)
     policy = SlipWalker(SlipParams(lowest_margin=float(x[9]), slip_on=slip_on))
