@@ -162,7 +162,7 @@ def angle_stats(rows, until):
     """Fig. 12's mean, variance and maximum of eq. 15's angle (deg; biped.angle_stats) over a
     trace's stance samples (switch on, vertical GRF > 1 N, as the env's statistics) in the first
     `until` seconds after release."""
-    on = (rows[:, 7:9] > 0.5) & (rows[:, [2, 4]] > 1.0)
+    on = biped.angle_counted(rows[:, 7:9] > 0.5, rows[:, 1:5].reshape(-1, 2, 2))
     times = np.broadcast_to(rows[:, :1] - rows[0, 0], on.shape)
     return biped.angle_stats(times[on], rows[:, 5:7][on], until)
 

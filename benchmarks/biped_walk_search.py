@@ -147,7 +147,7 @@ def trial(x, seed, seconds, count_roots=False, slip_on=1.0, **env_kwargs):
                 first = env.time - env.hold_s
             on.append(info["stance"])
             vertical.append(info["grf"][:, 1] / WEIGHT)
-            counted = info["stance"] & (info["grf"][:, 1] > 1.0)
+            counted = biped.angle_counted(info["stance"], info["grf"])
             angles += [(env.time - env.hold_s, a) for a in info["grf_com_angle_deg"][counted]]
             roots += [has_slip_root(obs[3 * leg:3 * leg + 3], obs[12 + 6 * leg:18 + 6 * leg], law)
                       for leg in range(2) if count_roots and policy.phase[leg].startswith("stance")]

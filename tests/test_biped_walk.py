@@ -262,7 +262,7 @@ def walk(name, seed, seconds=4.0, **env_kwargs):
                 first_front = env.time - env.hold_s
             on.append(info["stance"])
             vertical.append(info["grf"][:, 1] / (PARAMS.total_mass * 9.81))
-            counted = info["stance"] & (info["grf"][:, 1] > 1.0)
+            counted = biped.angle_counted(info["stance"], info["grf"])
             angles += [(env.time - env.hold_s, a) for a in info["grf_com_angle_deg"][counted]]
         if terminated:
             break

@@ -229,11 +229,10 @@ class BipedWalkEnv(PamMujocoEnv, EzPickle):
         com_vec = com - cop
         switches = self._switch
         angles = np.zeros(2)
-        for leg in range(2):
-            if switches[leg] and grf[leg, 1] > 1.0:
-                angles[leg] = biped.grf_com_angle(com_vec[leg], grf[leg])
-                if self._released:
-                    self._stats.add(angles[leg])
+        for leg in np.flatnonzero(biped.angle_counted(switches, grf)):
+            angles[leg] = biped.grf_com_angle(com_vec[leg], grf[leg])
+            if self._released:
+                self._stats.add(angles[leg])
         toe_x = d.site_xpos[self._toe_sites, 0]
         if self._released:
             self._gait.update(self.time - self.hold_s, switches, toe_x)

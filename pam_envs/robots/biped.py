@@ -349,6 +349,13 @@ def equilibrium(p_gauge, q_hip=0.0, law: IdentifiedPAM | None = None, params: Bi
     return q
 
 
+def angle_counted(stance, grf):
+    """Where eq. 15's angle counts for Fig. 12's statistics: the foot's switch on and its vertical
+    GRF above 1 N (assumed: below it the force's direction is the plate's noise). `stance` (..., 2)
+    booleans, `grf` (..., 2, 2) per leg (x, z) in N."""
+    return np.asarray(stance, dtype=bool) & (np.asarray(grf)[..., 1] > 1.0)
+
+
 def grf_com_angle(com_vector, grf) -> float:
     """Angle (deg, in [0, 180]) between the COM vector (contact point to COM) and the ground
     reaction force, 000 eq. 15; both (x, z) in the sagittal plane."""
