@@ -12,7 +12,9 @@ import math
 import multiprocessing
 import os
 import signal
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
@@ -147,12 +149,36 @@ def control_dt(env) -> float:
     return float(env.unwrapped.dt)
 
 
-def run_episodes(venv, policy, seeds: list[int], record_first: bool = False, frames: list | None = None) -> list[dict]:
+@dataclass(frozen=True)
+class Step:
+    """One step of `run_episodes`, over worlds: `obs` after the step (a world that just ended
+    shows its next episode's first observation; its last one is `info["final_obs"]`), `done`
+    the worlds whose counted episode ended at this step, `active` those still counting before
+    it."""
+
+    index: int  # 1 for the first step
+    obs: np.ndarray
+    action: np.ndarray
+    reward: np.ndarray
+    done: np.ndarray
+    active: np.ndarray
+    info: dict
+
+
+def run_episodes(
+    venv,
+    policy,
+    seeds: list[int],
+    record_first: bool = False,
+    frames: list | None = None,
+    on_step: Callable[[Step], None] | None = None,
+) -> list[dict]:
     """The one episode runner: world i of the batched `venv` plays one episode from seed
     `seeds[i]` under `policy` (SB3's `predict()` on the whole batch); each world stops counting
     at its first episode end. Returns per episode: return, length, simulated time, final metrics
     and, for world 0 with `record_first`, its trajectory; with `frames`, world 0's rendered
-    frames until its episode ends."""
+    frames until its episode ends. `on_step` sees every step as a `Step` (what an experiment
+    traces: observations, infos, which worlds are still in their first episode)."""
     worlds = venv.num_envs
     if len(seeds) != worlds:
         raise ValueError(f"need one seed per world ({worlds}), got {len(seeds)}")
@@ -171,6 +197,8 @@ def run_episodes(venv, policy, seeds: list[int], record_first: bool = False, fra
         total += np.where(active, reward, 0.0)
         steps += active
         done = (terminated | truncated) & active
+        if on_step is not None:
+            on_step(Step(int(steps.max(initial=0)), obs, action, reward, done, active.copy(), info))
         for world in np.flatnonzero(done):
             final = info["final_info"]["metrics"]
             metrics[world] = {k: float(v[world]) for k, v in final.items() if not k.startswith("_")}
