@@ -130,3 +130,20 @@ def test_run_folder_writes_atomically_and_refuses_another_run(tmp_path):
     assert not [f for f in os.listdir(run.path) if f.endswith(".tmp")]
     run.write_curve([{"generation": 1, "best_fitness": 0.5}])
     assert run.read_curve() == [{"generation": 1.0, "best_fitness": 0.5}]
+
+
+def test_on_step_sees_each_counted_step_once_and_its_rewards_sum_to_the_returns():
+    """`on_step`'s view agrees with the runner's results: numbered steps, counted rewards summing
+    to each episode's return, each world's counted episode ending once."""
+    from pam_envs.training.agents import load_agent
+    from pam_envs.training.evaluate import make_vec, run_episodes
+
+    venv = make_vec(BENCH, 3)
+    steps = []
+    results = run_episodes(venv, load_agent("random", BENCH, venv), [4, 5, 6], on_step=steps.append)
+    counted = np.sum([np.where(s.active, s.reward, 0.0) for s in steps], axis=0)
+    np.testing.assert_allclose(counted, [r["return"] for r in results], rtol=1e-12)
+    assert [s.index for s in steps] == list(range(1, len(steps) + 1))
+    ended = np.sum([s.done for s in steps], axis=0)
+    assert ended.tolist() == [1, 1, 1]  # each world's counted episode ends exactly once
+    assert steps[-1].done.any() and not (steps[-1].active & ~steps[-1].done).any()
