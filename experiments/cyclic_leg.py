@@ -1,216 +1,281 @@
-"""PAM/CyclicLeg-v1: throughput beside the same model with native actuators, and the leg's
-measured characteristics (Tomori2018), in one run.
+"""PAM/CyclicLeg-v1: the leg's measured characteristics (Tomori2018), in one run, for one
+hip-angle convention (`--hip-angle-from`, default the leg's):
 
-  - env steps/s under the rectangle-wave baseline; the same compiled model stepped natively over
-    the same physics substeps (its 4 PAM actuators' affine bias held fixed), and a GA run's
-    simulated load (216 trials x 1500 steps) at that rate; world-steps/s of 16 worlds in one
-    vector env;
   - the straight-fiber PAM: free contraction at P_l / P_h and the geometric limit;
   - each joint's stiffness with both PAMs low and both high (Tomori2018 §4.1: "much higher");
+  - the joint angles with every PAM low and every PAM high (Tomori2018 §4.1: "the angle of the
+    joint is same");
   - the valve's pneumatic lag: time from a switch to 90 % of the P_l -> P_h step;
   - the hip's step response (PAM11 to P_h) without and with the 0.5 kg tip load: overshoot;
   - the quasi-static envelope without and with the load: X, Y, f1, f2 of the 9 postures held by
     each joint's 3 valve states (one high, both low, the other high) - the trajectory a slow
     rectangle wave draws when the leg does not ring;
   - f, X, Y of the paper's Fig. 7 waves on every task, without and with the 0.5 kg tip load;
-  - the same for random genes on Table 2's grid (seeded): best f1, f2, f3 of each condition, the
-    share of genes whose f rises with the load and the median ratios of X and Y (Tomori2018 §5.3);
+  - random genes on Table 2's grid (seeded), each driven without and with the load, for the leg
+    and for variants of its hip stop and damping: best f1, f2, f3 of each condition, the share of
+    genes whose f moves the paper's way with the load (Tomori2018 §5.3: f1, f2 lower, f3
+    higher), the median ratios of X and Y and the share of the loaded trial the hip spends on a
+    stop;
   - the error of the 5 ms pneumatic step: f against 1 ms steps;
   - the manipulability ellipse at [0, -600] mm (Tomori2018 Fig. 15).
 
-    OMP_NUM_THREADS=1 python -m experiments.cyclic_leg [--steps 3000] [--genes 20]
+Every episode runs through `pam_envs.training.evaluate.run_episodes`, as the worlds of one
+batched vector env where the episodes share a condition. Throughput (env steps/s, the native
+comparison) is measured by benchmarks/throughput.py.
+
+    nice -n 5 env OMP_NUM_THREADS=1 python -m experiments.cyclic_leg [--genes 20] [--hip-angle-from vertical]
 """
 
 import argparse
 import dataclasses
-import time
 
-import gymnasium as gym
-import mujoco
 import numpy as np
 
 from pam_envs.baselines.cyclic_leg import rectangle_wave
-from pam_envs.envs.cyclic_leg import CyclicLegEnv, make_muscles
+from pam_envs.envs.cyclic_leg import make_muscles
 from pam_envs.pneumatics.straight_fiber import MAX_CONTRACTION
-from pam_envs.robots.cyclic_leg import (JOINT_NAMES, LEG, TASKS, evaluation, inverse_kinematics,
-                                        manipulability_ellipse, tip_position)
-from pam_envs.training.parametric import Target
+from pam_envs.robots.cyclic_leg import (
+    HIP_ANGLE_FROM,
+    LEG,
+    TASKS,
+    CyclicLeg,
+    evaluation,
+    inverse_kinematics,
+    manipulability_ellipse,
+)
+from pam_envs.training.evaluate import Step, make_vec, run_episodes
+from pam_envs.training.parametric import PopulationPolicy, Target
 
-VECTOR_WORLDS = 16
-
-
-def run(env, policy, steps, seed=0):
-    obs, _ = env.reset(seed=seed)
-    policy.reset()
-    info = {}
-    for _ in range(steps):
-        obs, _, _, _, info = env.step(policy.predict(obs)[0])
-    return info.get("metrics", {})
-
-
-def time_env(env, steps):
-    policy = rectangle_wave(env)
-    run(env, policy, 100)
-    start = time.perf_counter()
-    run(env, policy, steps)
-    return (time.perf_counter() - start) / steps
+ENV_ID = "PAM/CyclicLeg-v1"
+TIP_LOAD = 0.5  # kg, Tomori2018 §5.3
+HOLD_STEPS = 300  # 3 s at 100 Hz: long enough for a held posture to settle
+STEP_STEPS = 400  # 4 s of the hip's step response
+TORQUE = 0.2  # N m, the probe torque of the stiffness measurement
+ALL_LOW, ALL_HIGH, PAM11_HIGH = [-1, -1, -1, -1], [1, 1, 1, 1], [1, -1, -1, -1]
+PAPER_SIGN = {"large": -1, "horizontal": -1, "vertical": +1}  # how f moves with the load (Fig. 22)
+STOP_BAND = np.radians(0.5)  # rad: the hip counts as on a stop within 0.5° of a range end
 
 
-def time_native(env, steps):
-    """s per env step of the env's model stepped by `mj_step` over the same substeps, its PAM
-    actuators' bias frozen at the last refresh."""
-    unwrapped = env.unwrapped
-    substeps = unwrapped.batch.pneumatic_per_control * unwrapped.physics.physics_per_pneumatic
-    model, data = unwrapped.physics.world_model(0), unwrapped.data
-    start = time.perf_counter()
-    for _ in range(steps):
-        mujoco.mj_step(model, data, nstep=substeps)
-    return (time.perf_counter() - start) / steps
+class Schedule:
+    """Open-loop valve commands: `actions(k)` (worlds, 4) at the k-th step of the episode (k = 0
+    first), the same clock for every world (they start together in `run_episodes`)."""
+
+    def __init__(self, actions):
+        self.actions, self.k = actions, 0
+
+    def reset(self):
+        self.k = 0
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        action = np.asarray(self.actions(self.k), np.float32)
+        self.k += 1
+        return action, state
 
 
-def time_vector(worlds, steps):
-    """s per world-step of `worlds` worlds in one vector env (one thread) under the baseline."""
-    vec = gym.make_vec("PAM/CyclicLeg-v1", num_envs=worlds, vectorization_mode="vector_entry_point", nthread=1)
-    policy = rectangle_wave(vec)
-    obs, _ = vec.reset(seed=0)
-    start = time.perf_counter()
-    for _ in range(steps):
-        obs, *_ = vec.step(policy.predict(obs)[0])
-    return (time.perf_counter() - start) / (steps * worlds)
+def held(actions) -> Schedule:
+    """Each world holds its row of `actions` (worlds, 4) for the whole episode."""
+    rows = np.asarray(actions, np.float32)
+    return Schedule(lambda k: rows)
 
 
-def angles(env):
-    """Exact joint angles (θ1, θ2), rad, of the single env's world."""
-    model = env.unwrapped.model
-    return env.unwrapped.physics.qpos[0, [model.joint(name).qposadr[0] for name in JOINT_NAMES]].copy()
+def trace(kwargs: dict, make_policy, worlds: int, seeds=None, before=None, during=None):
+    """Run one episode per world of a batched vector env of `kwargs` under `make_policy(venv)`;
+    `before(venv)` edits the batch before the run, `during(venv, step)` acts after every step.
+    Returns the episodes (`run_episodes`), every step's observations (steps, worlds, n) and the
+    observation layout."""
+    venv = make_vec(ENV_ID, worlds, kwargs)
+    observations: list[np.ndarray] = []
+
+    def on_step(step: Step) -> None:
+        observations.append(np.array(step.obs))
+        if during is not None:
+            during(venv, step)
+
+    try:
+        if before is not None:
+            before(venv)
+        episodes = run_episodes(venv, make_policy(venv), list(seeds or [0] * worlds), on_step=on_step)
+    finally:
+        venv.close()
+    return episodes, np.array(observations), venv.layout
 
 
-def hold(env, action, seconds=3.0):
-    """Joint angles (rad) after holding the valve `action` (4 entries, +1 = P_h) from rest."""
-    env.reset(seed=0)
-    for _ in range(int(round(seconds / env.dt))):
-        env.step(np.asarray(action, np.float32))
-    return angles(env)
+def exact(leg: CyclicLeg, **kwargs) -> dict:
+    """Env kwargs for measurements: the leg `leg`, no sensor noise."""
+    return {"params": leg, "sensor_noise": 0.0} | kwargs
 
 
-def joint_stiffness(action):
-    """N m/rad of hip and knee holding `action` without gravity: 0.2 N m over the deflection."""
-    env = CyclicLegEnv(sensor_noise=0.0)
-    physics = env.unwrapped.physics
-    physics.expand("opt.gravity")[:] = 0.0
-    before = hold(env, np.full(4, action))
-    physics.qfrc_applied[0, :2] = 0.2
-    for _ in range(int(3.0 / env.dt)):
-        env.step(np.full(4, action, np.float32))
-    return 0.2 / (angles(env) - before)
+def held_angles(leg: CyclicLeg, actions, tip_load: float = 0.0) -> np.ndarray:
+    """Joint angles (worlds, 2), rad, after each world held its row of `actions` from rest."""
+    _, obs, layout = trace(exact(leg, tip_load=tip_load), lambda venv: held(actions), len(actions))
+    return layout.get(obs[HOLD_STEPS - 1], "joint_angle")
 
 
-def lag_t90():
-    env = CyclicLegEnv(sensor_noise=0.0)
-    env.reset(seed=0)
-    target = LEG.p_low + 0.9 * (LEG.p_high - LEG.p_low)
-    for k in range(1, 200):
-        obs, *_ = env.step(np.array([1, -1, -1, -1], np.float32))
-        if env.layout.get(obs, "pressure")[0] >= target:
-            return k * env.dt
-    return float("nan")
+def joint_stiffness(leg: CyclicLeg, action: float) -> np.ndarray:
+    """N m/rad of hip and knee holding `action` on every valve without gravity: `TORQUE` on each
+    joint after `HOLD_STEPS`, over the deflection it gives `HOLD_STEPS` later."""
+
+    def no_gravity(venv):
+        venv.physics.expand("opt.gravity")[:] = 0.0
+
+    def push(venv, step):
+        if step.index == HOLD_STEPS:
+            venv.physics.qfrc_applied[:, :2] = TORQUE
+
+    _, obs, layout = trace(exact(leg), lambda venv: held([np.full(4, action)]), 1, before=no_gravity, during=push)
+    angles = layout.get(obs[:, 0], "joint_angle")
+    return TORQUE / (angles[2 * HOLD_STEPS - 1] - angles[HOLD_STEPS - 1])
 
 
-def hip_overshoot(tip_load):
+def lag_t90(leg: CyclicLeg) -> float:
+    """s from switching PAM11 to P_h until its pressure has made 90 % of the P_l -> P_h step."""
+    _, obs, layout = trace(exact(leg), lambda venv: held([PAM11_HIGH]), 1)
+    pressure = layout.get(obs[:, 0], "pressure")[:, 0]
+    target = leg.p_low + 0.9 * (leg.p_high - leg.p_low)
+    return float((np.argmax(pressure >= target) + 1) * leg.control_dt)
+
+
+def hip_overshoot(leg: CyclicLeg, tip_load: float) -> float:
     """Overshoot of the hip's step from all-low rest to PAM11 high, over its final rise."""
-    env = CyclicLegEnv(tip_load=tip_load, sensor_noise=0.0)
-    start = hold(env, [-1, -1, -1, -1])[0]
-    trace = []
-    for _ in range(400):
-        env.step(np.array([1, -1, -1, -1], np.float32))
-        trace.append(angles(env)[0])
-    return (max(trace) - trace[-1]) / (trace[-1] - start)
+    schedule = Schedule(lambda k: [ALL_LOW if k < HOLD_STEPS else PAM11_HIGH])
+    _, obs, layout = trace(exact(leg, tip_load=tip_load), lambda venv: schedule, 1)
+    hip = layout.get(obs[:, 0], "joint_angle")[:, 0]
+    start, rise = hip[HOLD_STEPS - 1], hip[HOLD_STEPS : HOLD_STEPS + STEP_STEPS]
+    return float((rise.max() - rise[-1]) / (rise[-1] - start))
 
 
-def static_envelope(tip_load):
+def static_envelope(leg: CyclicLeg, tip_load: float) -> tuple[float, float]:
     """X, Y (m) spanned by the 9 postures the valve states hold (each joint: PAM_i1 high, both
     low, PAM_i2 high)."""
-    env = CyclicLegEnv(tip_load=tip_load, sensor_noise=0.0)
     states = ([1, -1], [-1, -1], [-1, 1])
-    tips = np.array([tip_position(*hold(env, hip + knee)) for hip in states for knee in states])
-    return np.ptp(tips[:, 0]), np.ptp(tips[:, 1])
+    actions = [hip + knee for hip in states for knee in states]
+    _, obs, layout = trace(exact(leg, tip_load=tip_load), lambda venv: held(actions), len(actions))
+    tips = layout.get(obs[HOLD_STEPS - 1], "tip_position")
+    return float(np.ptp(tips[:, 0])), float(np.ptp(tips[:, 1]))
 
 
-def load_effect(genes, steps, seed=0):
-    """Widths X, Y (m) of `genes` random rectangle-wave genes (Table 2's grid, drawn from `seed`),
-    each driven without and with the 0.5 kg tip load: {load: array (genes, 2)}."""
-    target = Target("PAM/CyclicLeg-v1", "rectangle_wave")
-    widths = {}
-    for load in (0.0, 0.5):
-        env = CyclicLegEnv(tip_load=load)
-        sample = target.genome(env).sample(np.random.default_rng(seed), genes)
-        metrics = [run(env, target.policy(env, x), steps) for x in sample]
-        widths[load] = np.array([[m["width_x_m"], m["width_y_m"]] for m in metrics])
-    return widths
+def fig7_widths(leg: CyclicLeg, tip_load: float) -> tuple[float, float]:
+    """X, Y (m) of the default rectangle waves (Tomori2018 Fig. 7 on both joints), episode seed 0."""
+    episodes, _, _ = trace({"params": leg, "tip_load": tip_load}, rectangle_wave, 1)
+    m = episodes[0]["metrics"]
+    return m["width_x_m"], m["width_y_m"]
+
+
+def random_genes(leg: CyclicLeg, genes: int, tip_load: float, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """`genes` random rectangle-wave genes on Table 2's grid (drawn from `seed`, the same for
+    every leg and load), all on episode seed 0: their widths X, Y (genes, 2), m, and the share
+    of each trial the hip spends on a stop."""
+    target = Target(ENV_ID, "rectangle_wave")
+
+    def population(venv):
+        sample = target.genome(venv).sample(np.random.default_rng(seed), genes)
+        return PopulationPolicy([target.policy(venv, x) for x in sample], 1)
+
+    episodes, obs, layout = trace({"params": leg, "tip_load": tip_load}, population, genes)
+    widths = np.array([[e["metrics"]["width_x_m"], e["metrics"]["width_y_m"]] for e in episodes])
+    hip = layout.get(obs, "joint_angle")[..., 0]
+    low, high = leg.hip_range
+    on_stop = (hip < low + STOP_BAND) | (hip > high - STOP_BAND)
+    return widths, on_stop.mean(axis=0)
+
+
+def load_effect(leg: CyclicLeg, genes: int) -> dict:
+    """Random genes without and with the load on `leg`: best f per task of each load, the share
+    of genes whose f moves the paper's way with the load, median X and Y ratios (loaded /
+    unloaded) and the loaded hip's mean share of the trial on a stop."""
+    (w0, _), (w5, stop) = random_genes(leg, genes, 0.0), random_genes(leg, genes, TIP_LOAD)
+    out = {
+        "x_ratio": float(np.median(w5[:, 0] / w0[:, 0])),
+        "y_ratio": float(np.median(w5[:, 1] / w0[:, 1])),
+        "hip_on_stop": float(stop.mean()),
+    }
+    for task in TASKS:
+        f0, f5 = evaluation(task, *w0.T, leg), evaluation(task, *w5.T, leg)
+        out[task] = (float(f0.max()), float(f5.max()), float(np.mean(PAPER_SIGN[task] * (f5 - f0) > 0)))
+    return out
+
+
+def variants(leg: CyclicLeg) -> dict[str, CyclicLeg]:
+    """The leg and variants of its hip stop's elasticity and of its damping."""
+    return {
+        "the model": leg,
+        "bouncy stops (damping ratio 0.1)": dataclasses.replace(leg, stop_solref=(leg.stop_solref[0], 0.1)),
+        "PAM damping 157 N s/m": dataclasses.replace(leg, pam_damping=157.0),
+        "light damping (PAM 20 N s/m, joint 0.5 N m s/rad)": dataclasses.replace(
+            leg, pam_damping=20.0, joint_damping=0.5
+        ),
+    }
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--genes", type=int, default=20, help="random genes driven with and without the load")
+    parser.add_argument("--hip-angle-from", default=LEG.hip_angle_from, choices=HIP_ANGLE_FROM)
     args = parser.parse_args()
-    steps = int(LEG.episode_seconds / LEG.control_dt)
+    leg = dataclasses.replace(LEG, hip_angle_from=args.hip_angle_from)
+    print(f"θ1 measured from the {leg.hip_angle_from}")
 
-    env = CyclicLegEnv()
-    env_s = min(time_env(env, args.steps) for _ in range(3))
-    native_s = min(time_native(env, args.steps) for _ in range(3))
-    print(f"env step {1e6 * env_s:.1f} µs = {1 / env_s:.0f} steps/s; native actuators, same model and substeps "
-          f"{1e6 * native_s:.1f} µs = {1 / native_s:.0f} steps/s ({env_s / native_s:.1f}x)")
-    print(f"one GA run (216 trials x {steps} steps) at this rate: {216 * steps * env_s:.0f} s on one core")
-    world_s = min(time_vector(VECTOR_WORLDS, args.steps // 10) for _ in range(3))
-    print(f"vector env of {VECTOR_WORLDS} worlds, one thread: {1e6 * world_s:.1f} µs = {1 / world_s:.0f} "
-          f"world-steps/s ({env_s / world_s:.1f}x the single env)")
+    free = make_muscles(1, leg).free_contraction([leg.p_low, leg.p_high])
+    print(
+        f"straight-fiber PAM free contraction: {100 * free[0]:.1f} % at P_l, {100 * free[1]:.1f} % at P_h, "
+        f"geometric limit {100 * MAX_CONTRACTION:.1f} %"
+    )
+    k_low, k_high = joint_stiffness(leg, -1.0), joint_stiffness(leg, 1.0)
+    print(
+        f"joint stiffness (N m/rad), both low: hip {k_low[0]:.2f}, knee {k_low[1]:.2f}; both high: hip "
+        f"{k_high[0]:.2f}, knee {k_high[1]:.2f}"
+    )
+    low, high = np.degrees(held_angles(leg, [ALL_LOW, ALL_HIGH]))
+    print(
+        f"all PAMs low: θ1 {low[0]:.1f}°, θ2 {low[1]:.1f}°; all high: θ1 {high[0]:.1f}°, θ2 {high[1]:.1f}° "
+        f"(apart {abs(high[0] - low[0]):.1f}° and {abs(high[1] - low[1]):.1f}°)"
+    )
+    print(f"valve lag: {1000 * lag_t90(leg):.0f} ms from the switch to 90 % of the P_l -> P_h step")
+    print(
+        f"hip step overshoot: {100 * hip_overshoot(leg, 0.0):.0f} % without load, "
+        f"{100 * hip_overshoot(leg, TIP_LOAD):.0f} % with {TIP_LOAD} kg"
+    )
 
-    m = make_muscles(1)
-    free = m.free_contraction([LEG.p_low, LEG.p_high])
-    print(f"straight-fiber PAM free contraction: {100 * free[0]:.1f} % at P_l, {100 * free[1]:.1f} % at P_h, "
-          f"geometric limit {100 * MAX_CONTRACTION:.1f} %")
-    k_low, k_high = joint_stiffness(-1.0), joint_stiffness(1.0)
-    print(f"joint stiffness (N m/rad), both low: hip {k_low[0]:.2f}, knee {k_low[1]:.2f}; both high: hip "
-          f"{k_high[0]:.2f}, knee {k_high[1]:.2f}")
-    print(f"valve lag: {1000 * lag_t90():.0f} ms from the switch to 90 % of the P_l -> P_h step")
-    print(f"hip step overshoot: {100 * hip_overshoot(0.0):.0f} % without load, {100 * hip_overshoot(0.5):.0f} % "
-          "with 0.5 kg")
     print("\nquasi-static envelope (9 held postures):")
     print("| tip load (kg) | X (mm) | Y (mm) | f1 | f2 |\n|---|---|---|---|---|")
-    for load in (0.0, 0.5):
-        width_x, width_y = static_envelope(load)
-        f1, f2 = (evaluation(task, width_x, width_y) for task in ("large", "horizontal"))
+    for load in (0.0, TIP_LOAD):
+        width_x, width_y = static_envelope(leg, load)
+        f1, f2 = (evaluation(task, width_x, width_y, leg) for task in ("large", "horizontal"))
         print(f"| {load:.1f} | {1000 * width_x:.0f} | {1000 * width_y:.0f} | {f1:.3f} | {f2:.3f} |")
 
-    print("\nFig. 7's waves on both joints (default rectangle_wave):")
-    print("| task | tip load (kg) | f | X (mm) | Y (mm) |\n|---|---|---|---|---|")
-    for task in TASKS:
-        for load in (0.0, 0.5):
-            env = CyclicLegEnv(task=task, tip_load=load)
-            metrics = run(env, rectangle_wave(env), steps)
-            print(f"| {task} | {load:.1f} | {metrics['f']:.3f} | {1000 * metrics['width_x_m']:.0f} | "
-                  f"{1000 * metrics['width_y_m']:.0f} |")
+    print("\nFig. 7's waves on both joints (default rectangle_wave, episode seed 0):")
+    print("| tip load (kg) | f1 | f2 | f3 | X (mm) | Y (mm) |\n|---|---|---|---|---|---|")
+    for load in (0.0, TIP_LOAD):
+        width_x, width_y = fig7_widths(leg, load)
+        fs = " | ".join(f"{evaluation(task, width_x, width_y, leg):.3f}" for task in TASKS)
+        print(f"| {load:.1f} | {fs} | {1000 * width_x:.0f} | {1000 * width_y:.0f} |")
 
-    widths = load_effect(args.genes, steps)
-    print(f"\n{args.genes} random genes (seed 0), each without / with 0.5 kg: median X ratio "
-          f"{np.median(widths[0.5][:, 0] / widths[0.0][:, 0]):.2f}, Y ratio "
-          f"{np.median(widths[0.5][:, 1] / widths[0.0][:, 1]):.2f}")
-    print("| task | best f, 0 kg | best f, 0.5 kg | genes whose f rises with the load |\n|---|---|---|---|")
-    for task in TASKS:
-        f0, f5 = (evaluation(task, *widths[load].T) for load in (0.0, 0.5))
-        print(f"| {task} | {f0.max():.3f} | {f5.max():.3f} | {100 * np.mean(f5 > f0):.0f} % |")
+    print(
+        f"\n{args.genes} random genes (seed 0), each without / with {TIP_LOAD} kg: best f1, f2, f3 and the share "
+        "of genes whose f moves the paper's way with the load (f1, f2 lower, f3 higher)"
+    )
+    print(
+        "| variant | f1, 0 / 0.5 kg | f2, 0 / 0.5 kg | f3, 0 / 0.5 kg | paper's way f1, f2, f3 | median X, Y ratio "
+        "| loaded hip on a stop |\n|---|---|---|---|---|---|---|"
+    )
+    for name, variant in variants(leg).items():
+        e = load_effect(variant, args.genes)
+        best = " | ".join(f"{e[t][0]:.3f} / {e[t][1]:.3f}" for t in TASKS)
+        share = ", ".join(f"{100 * e[t][2]:.0f} %" for t in TASKS)
+        print(
+            f"| {name} | {best} | {share} | {e['x_ratio']:.2f}, {e['y_ratio']:.2f} | {100 * e['hip_on_stop']:.0f} % |"
+        )
 
-    coarse, fine = (CyclicLegEnv(sensor_noise=0.0, params=dataclasses.replace(LEG, pneumatic_dt=dt))
-                    for dt in (LEG.pneumatic_dt, 0.001))
-    f5 = run(coarse, rectangle_wave(coarse), steps)["f"]
-    f1 = run(fine, rectangle_wave(fine), steps)["f"]
+    coarse, fine = (dataclasses.replace(leg, pneumatic_dt=dt) for dt in (leg.pneumatic_dt, 0.001))
+    f5, f1 = (evaluation("large", *fig7_widths(p, 0.0), p) for p in (coarse, fine))
     print(f"\npneumatic step 5 ms vs 1 ms: f1 = {f5:.4f} vs {f1:.4f} (difference {abs(f5 - f1):.1e})")
 
-    axes, directions = manipulability_ellipse(*inverse_kinematics(0.0, -0.6))
+    axes, directions = manipulability_ellipse(*inverse_kinematics(0.0, -0.6, leg), leg)
     angle = np.degrees(np.arctan2(abs(directions[1, 0]), abs(directions[0, 0])))
-    print(f"manipulability ellipse at [0, -600] mm: semi-axes {axes[0]:.3f} and {axes[1]:.3f} m/rad "
-          f"(ratio {axes[0] / axes[1]:.1f}), major axis {angle:.1f}° from the horizontal")
+    print(
+        f"manipulability ellipse at [0, -600] mm: semi-axes {axes[0]:.3f} and {axes[1]:.3f} m/rad "
+        f"(ratio {axes[0] / axes[1]:.1f}), major axis {angle:.1f}° from the horizontal"
+    )
 
 
 if __name__ == "__main__":

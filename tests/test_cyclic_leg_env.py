@@ -4,12 +4,22 @@
 import dataclasses
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import pytest
 
 from pam_envs.baselines.cyclic_leg import rectangle_wave
 from pam_envs.envs.cyclic_leg import CyclicLegEnv, CyclicLegVectorEnv
-from pam_envs.robots.cyclic_leg import JOINT_NAMES, LEG, PAM_JOINT, PAM_NAMES, evaluation, tip_position
+from pam_envs.robots.cyclic_leg import (
+    HIP_ANGLE_FROM,
+    JOINT_NAMES,
+    LEG,
+    PAM_JOINT,
+    PAM_NAMES,
+    evaluation,
+    gravity_torque,
+    tip_position,
+)
 
 HIGH, LOW = 1.0, -1.0
 STEPS = int(round(LEG.episode_seconds / LEG.control_dt))
@@ -57,15 +67,17 @@ def test_model_matches_the_robot_constants(env):
         assert m.wrap_prm[adr] == pytest.approx(coef)
         assert m.wrap_objid[adr] == m.joint(JOINT_NAMES[joint]).id
     assert m.body_mass[m.body("thigh").id] + m.body_mass[m.body("shank").id] + LEG.frame_mass == pytest.approx(
-        LEG.total_mass, abs=1e-5)
+        LEG.total_mass, abs=1e-5
+    )
     assert m.opt.timestep == LEG.physics_dt
     assert gym.spec("PAM/CyclicLeg-v1").max_episode_steps * env.dt == pytest.approx(15.0)  # Tomori2018 §5.2
 
 
 def test_model_geometry_is_built_from_the_params():
     """Link lengths, pulley radii and joint ranges come from `params`: the MJCF holds no copy."""
-    leg = dataclasses.replace(LEG, thigh_length=0.35, shank_length=0.42, pulley_radius=0.03,
-                              knee_range=(np.radians(45.0), np.radians(95.0)))
+    leg = dataclasses.replace(
+        LEG, thigh_length=0.35, shank_length=0.42, pulley_radius=0.03, knee_range=(np.radians(45.0), np.radians(95.0))
+    )
     env = CyclicLegEnv(params=leg, sensor_noise=0.0)
     m, physics = env.model, env.unwrapped.physics
     assert m.body_pos[m.body("shank").id][0] == pytest.approx(0.35)
@@ -83,6 +95,45 @@ def test_model_geometry_is_built_from_the_params():
     hip = data.xpos[m.body("thigh").id]
     x, _, z = data.site_xpos[m.site("tip").id] - hip
     np.testing.assert_allclose([x, z], tip_position(*leg.mid_angles, leg), atol=1e-12)
+
+
+@pytest.mark.parametrize("hip_angle_from", HIP_ANGLE_FROM)
+def test_model_joint_angles_are_the_papers_in_both_conventions(hip_angle_from):
+    """The hip joint's angle is θ1 as `hip_angle_from` measures it: the model's exact tip is
+    `tip_position` over the workspace, and MuJoCo's gravity on the 0.5 kg tip load is
+    `gravity_torque` (the generalized force of the load's weight, Tomori2018 §5.3)."""
+    leg = dataclasses.replace(LEG, hip_angle_from=hip_angle_from)
+    free, loaded = CyclicLegEnv(params=leg, sensor_noise=0.0), CyclicLegEnv(params=leg, tip_load=0.5)
+    m = free.model
+    for q in ((0.7, 0.9), (1.05, 1.2), (1.4, 1.57)):
+        bias = []
+        for env in (free, loaded):
+            data = mujoco.MjData(env.model)
+            data.qpos[:2] = q
+            mujoco.mj_forward(env.model, data)
+            bias.append(data.qfrc_bias[:2].copy())
+        hip = data.xpos[m.body("thigh").id]
+        x, _, z = data.site_xpos[m.site("tip").id] - hip
+        np.testing.assert_allclose([x, z], tip_position(*q, leg), atol=1e-12)
+        np.testing.assert_allclose(bias[0] - bias[1], gravity_torque(*q, 0.5, leg), atol=2e-4)  # + the sphere's size
+
+
+def test_tip_load_pulls_the_hip_to_its_stop_only_from_the_vertical():
+    """The load's lever at the hip (robots/cyclic_leg.py) shows in the rest posture: from the
+    horizontal it hangs under the hip and lowers θ1 by < 1.5° (the knee sags 10°); from the
+    vertical it lowers θ1 by > 3°, towards the 40° stop."""
+    drop = {}
+    for name in HIP_ANGLE_FROM:
+        rest = [CyclicLegEnv(hip_angle_from=name, tip_load=load).unwrapped.task.rest_angles for load in (0.0, 0.5)]
+        drop[name] = np.degrees(rest[0] - rest[1])
+        assert 5 < drop[name][1] < 15  # the knee sags in both
+    assert 0 < drop["horizontal"][0] < 1.5 and 3 < drop["vertical"][0] < 10
+
+
+def test_hip_angle_kwarg_sets_the_leg():
+    env = CyclicLegEnv(hip_angle_from="vertical")
+    assert env.unwrapped.task.params == dataclasses.replace(LEG, hip_angle_from="vertical")
+    assert CyclicLegEnv().unwrapped.task.params.hip_angle_from == LEG.hip_angle_from
 
 
 @pytest.mark.parametrize("task", ["large", "horizontal", "vertical"])
@@ -169,8 +220,7 @@ def hip_step(tip_load):
     """Hip angle (rad) at rest with all PAMs low, then over 4 s after PAM11 switches to P_h."""
     env = CyclicLegEnv(tip_load=tip_load, sensor_noise=0.0)
     start = field(env, hold(env, [LOW] * 4, 3.0), "joint_angle")[0]
-    trace = [field(env, env.step(np.array([HIGH, LOW, LOW, LOW], np.float32))[0], "joint_angle")[0]
-             for _ in range(400)]
+    trace = [field(env, env.step(np.array([HIGH, LOW, LOW, LOW], np.float32))[0], "joint_angle")[0] for _ in range(400)]
     return start, np.array(trace)
 
 
@@ -189,9 +239,17 @@ def test_muscle_damping_keeps_the_loaded_hip_from_ringing():
     assert rise[0.5] > rise[0.0]  # the heavier leg is slower
 
 
-@pytest.mark.parametrize("kwargs, word", [({"task": "circle"}, "task"), ({"tip_load": -0.1}, "tip_load"),
-                                          ({"tip_load": 3.0}, "tip_load"), ({"drift": 1.0}, "drift"),
-                                          ({"drift": -0.1}, "drift")])
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        ({"task": "circle"}, "task"),
+        ({"tip_load": -0.1}, "tip_load"),
+        ({"tip_load": 3.0}, "tip_load"),
+        ({"drift": 1.0}, "drift"),
+        ({"drift": -0.1}, "drift"),
+        ({"hip_angle_from": "up"}, "hip_angle_from"),
+    ],
+)
 def test_bad_arguments_raise(kwargs, word):
     with pytest.raises(ValueError, match=word):
         CyclicLegEnv(**kwargs)
@@ -200,8 +258,12 @@ def test_bad_arguments_raise(kwargs, word):
 def test_bad_params_raise():
     with pytest.raises(TypeError, match="params"):
         CyclicLegEnv(params={"pulley_radius": 0.03})
-    for change, word in (({"pulley_radius": 0.0}, "pulley_radius"), ({"p_high": 0.05e6}, "p_high"),
-                         ({"knee_range": (1.5, 1.0)}, "knee_range"), ({"pam_segments": 0}, "pam_segments")):
+    for change, word in (
+        ({"pulley_radius": 0.0}, "pulley_radius"),
+        ({"p_high": 0.05e6}, "p_high"),
+        ({"knee_range": (1.5, 1.0)}, "knee_range"),
+        ({"pam_segments": 0}, "pam_segments"),
+    ):
         with pytest.raises(ValueError, match=word):
             dataclasses.replace(LEG, **change)
 

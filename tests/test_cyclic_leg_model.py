@@ -1,16 +1,28 @@
 """Pure math of PAM/CyclicLeg-v1: the straight-fiber PAM law, the leg's geometry and the
 rectangle-wave controller (Tomori2018), no simulation."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from pam_envs.baselines.cyclic_leg import RectangleWaveParams, rectangle_wave, valve_highs
 from pam_envs.envs.cyclic_leg import make_muscles
 from pam_envs.pneumatics.straight_fiber import MAX_CONTRACTION, StraightFiber
-from pam_envs.robots.cyclic_leg import (LEG, evaluation, inverse_kinematics, jacobian, manipulability_ellipse,
-                                        max_widths, tip_position)
+from pam_envs.robots.cyclic_leg import (
+    HIP_ANGLE_FROM,
+    LEG,
+    evaluation,
+    gravity_torque,
+    inverse_kinematics,
+    jacobian,
+    manipulability_ellipse,
+    max_widths,
+    tip_position,
+)
 
 L0 = LEG.pam_rest_length
+LEGS = {name: dataclasses.replace(LEG, hip_angle_from=name) for name in HIP_ANGLE_FROM}
 
 
 # --- straight-fiber PAM --------------------------------------------------------------------------
@@ -60,8 +72,10 @@ def test_force_never_negative_and_grows_with_pressure():
     assert m.force(0.0, L0 * 0.9)[0] == 0.0  # unpressurized: the rubber alone does not pull
 
 
-@pytest.mark.parametrize("kwargs, word", [({"rest_length": -0.2}, "rest_length"), ({"segments": 0}, "segments"),
-                                          ({"modulus": 0.0}, "modulus")])
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [({"rest_length": -0.2}, "rest_length"), ({"segments": 0}, "segments"), ({"modulus": 0.0}, "modulus")],
+)
 def test_bad_muscle_parameters_raise(kwargs, word):
     args = {"rest_length": L0, "radius": 0.0055, "wall": 0.002, "modulus": 0.3e6} | kwargs
     with pytest.raises(ValueError, match=word):
@@ -70,16 +84,89 @@ def test_bad_muscle_parameters_raise(kwargs, word):
 
 # --- geometry --------------------------------------------------------------------------------------
 def test_papers_tip_point_is_inside_the_joint_ranges():
+    """[0, -600] mm (Tomori2018 Fig. 15): θ1 = 50.3° from the horizontal, inside Table 1's 40-80°."""
     q = inverse_kinematics(0.0, -0.6)
     assert LEG.hip_range[0] < q[0] < LEG.hip_range[1] and LEG.knee_range[0] < q[1] < LEG.knee_range[1]
     np.testing.assert_allclose(tip_position(*q), [0.0, -0.6], atol=1e-12)
 
 
-def test_jacobian_matches_finite_differences():
-    q, h = np.array([1.0, 1.2]), 1e-7
-    numeric = np.column_stack([(tip_position(*(q + h * e)) - tip_position(*(q - h * e))) / (2 * h)
-                               for e in np.eye(2)])
-    np.testing.assert_allclose(jacobian(*q), numeric, atol=1e-7)
+def test_papers_tip_point_with_theta1_from_the_vertical():
+    """From the vertical, [0, -600] mm needs θ1 = 39.7°, 0.3° outside Table 1's range, and the
+    range's end θ1 = 40°, θ2 = 80° gives [0, -597] mm (issue's trial convention)."""
+    leg = LEGS["vertical"]
+    q = inverse_kinematics(0.0, -0.6, leg)
+    np.testing.assert_allclose(tip_position(*q, leg), [0.0, -0.6], atol=1e-12)
+    assert np.degrees(leg.hip_range[0] - q[0]) == pytest.approx(0.3, abs=0.05)
+    assert leg.knee_range[0] < q[1] < leg.knee_range[1]
+    np.testing.assert_allclose(tip_position(np.radians(40.0), np.radians(80.0), leg), [0.0, -0.5975], atol=5e-4)
+
+
+def test_the_two_conventions_are_one_posture_relabelled():
+    """θ1 from the vertical is 90° minus θ1 from the horizontal: the same tip, the same posture
+    at [0, -600] mm, the same manipulability ellipse there (Fig. 15 does not tell them apart)."""
+    rng = np.random.default_rng(3)
+    q = rng.uniform(0.2, 1.6, (50, 2))
+    np.testing.assert_allclose(
+        tip_position(q[:, 0], q[:, 1], LEGS["vertical"]),
+        tip_position(np.pi / 2 - q[:, 0], q[:, 1], LEGS["horizontal"]),
+        atol=1e-12,
+    )
+    qh, qv = (inverse_kinematics(0.0, -0.6, leg) for leg in LEGS.values())
+    assert qv[0] == pytest.approx(np.pi / 2 - qh[0]) and qv[1] == pytest.approx(qh[1])
+    (ah, dh), (av, dv) = (manipulability_ellipse(*inverse_kinematics(0.0, -0.6, leg), leg) for leg in LEGS.values())
+    np.testing.assert_allclose(av, ah, rtol=1e-12)
+    np.testing.assert_allclose(np.abs(dv), np.abs(dh), atol=1e-12)
+
+
+def workspace(leg, n=81):
+    t1, t2 = np.meshgrid(np.linspace(*leg.hip_range, n), np.linspace(*leg.knee_range, n))
+    return t1.ravel(), t2.ravel()
+
+
+def test_the_conventions_place_the_workspace_differently():
+    """What tells them apart: with θ1 from the horizontal the hip-tip line stays within -35° to
+    +25° of the vertical (the tip hangs under the hip, x from -316 to +299 mm); from the
+    vertical it lies 5° behind to 55° in front (x from -48 to +579 mm)."""
+    for name, (lean, reach) in {
+        "horizontal": ((-35, 25), (-0.316, 0.299)),
+        "vertical": ((-5, 55), (-0.048, 0.579)),
+    }.items():
+        tip = tip_position(*workspace(LEGS[name]), LEGS[name])
+        angle = np.degrees(np.arctan2(tip[:, 0], -tip[:, 1]))
+        np.testing.assert_allclose([angle.min(), angle.max()], lean, atol=0.01)
+        np.testing.assert_allclose([tip[:, 0].min(), tip[:, 0].max()], reach, atol=1e-3)
+
+
+def test_tip_load_gravity_torque_at_the_hip():
+    """0.5 kg at the tip (Tomori2018 §5.3), at the middle of the ranges: from the horizontal the
+    load hangs nearly under the hip (0.27 N m, towards smaller θ1); from the vertical it is 270 mm
+    in front of the hip and pulls the thigh down with 1.3 N m (the issue estimated about 1.5),
+    the same order as one PAM high against one low (1.8 N m: r (F(P_h) - F(P_l)) at mid range).
+    Over the workspace the hip torque takes both signs from the horizontal (±1.5 N m) and pulls
+    the thigh down almost everywhere from the vertical."""
+    muscle = make_muscles(1)
+    length = L0 * (1 - LEG.pretension)
+    pair = LEG.pulley_radius * (muscle.force(LEG.p_high, length) - muscle.force(LEG.p_low, length))[0]
+    assert 1.5 < pair < 2.2
+    hip = {name: gravity_torque(*leg.mid_angles, 0.5, leg)[0] for name, leg in LEGS.items()}
+    assert -0.4 < hip["horizontal"] < -0.15
+    assert -1.8 < hip["vertical"] < -0.9 and pair / 3 < -hip["vertical"] < pair
+    for leg in LEGS.values():  # τ1 = ± m g x: the load's lever arm is the tip's x
+        t1, t2 = workspace(leg, 21)
+        torque = np.array([gravity_torque(a, b, 0.5, leg)[0] for a, b in zip(t1, t2)])
+        np.testing.assert_allclose(torque, leg.hip_sign * 0.5 * 9.81 * tip_position(t1, t2, leg)[:, 0], atol=1e-12)
+    tq = {name: [gravity_torque(a, b, 0.5, leg)[0] for a, b in zip(*workspace(leg, 21))] for name, leg in LEGS.items()}
+    assert min(tq["horizontal"]) < -1.4 and max(tq["horizontal"]) > 1.4
+    assert max(tq["vertical"]) < 0.25 and min(tq["vertical"]) < -2.5
+
+
+@pytest.mark.parametrize("name", HIP_ANGLE_FROM)
+def test_jacobian_matches_finite_differences(name):
+    leg, q, h = LEGS[name], np.array([1.0, 1.2]), 1e-7
+    numeric = np.column_stack(
+        [(tip_position(*(q + h * e), leg) - tip_position(*(q - h * e), leg)) / (2 * h) for e in np.eye(2)]
+    )
+    np.testing.assert_allclose(jacobian(*q, leg), numeric, atol=1e-7)
 
 
 def test_manipulability_ellipse_at_0_minus_600_is_wider_horizontally():
@@ -89,19 +176,29 @@ def test_manipulability_ellipse_at_0_minus_600_is_wider_horizontally():
     assert abs(directions[0, 0]) > abs(directions[1, 0])  # major axis closer to x than to y
 
 
-def test_max_widths_bound_every_trajectory_in_the_joint_ranges():
-    x_max, y_max = max_widths()
+@pytest.mark.parametrize("name", HIP_ANGLE_FROM)
+def test_max_widths_bound_every_trajectory_in_the_joint_ranges(name):
+    leg = LEGS[name]
+    x_max, y_max = max_widths(leg)
     rng = np.random.default_rng(0)
-    q = np.column_stack([rng.uniform(*LEG.hip_range, 5000), rng.uniform(*LEG.knee_range, 5000)])
-    tip = tip_position(q[:, 0], q[:, 1])
+    q = np.column_stack([rng.uniform(*leg.hip_range, 5000), rng.uniform(*leg.knee_range, 5000)])
+    tip = tip_position(q[:, 0], q[:, 1], leg)
     assert np.ptp(tip[:, 0]) <= x_max and np.ptp(tip[:, 1]) <= y_max
-    # no interior extremum (θ1 + θ2 stays in 90°-170°): the widths are reached on the boundary
-    (a, b), (c, d) = LEG.hip_range, LEG.knee_range
+    # no interior extremum (x needs sin φ = sin(φ + θ2) = 0, y cos φ = cos(φ + θ2) = 0, neither
+    # inside the ranges): the widths are reached on the boundary
+    (a, b), (c, d) = leg.hip_range, leg.knee_range
     s = np.linspace(0, 1, 20001)
-    edge = np.concatenate([np.column_stack([a + (b - a) * s, np.full_like(s, v)]) for v in (c, d)]
-                          + [np.column_stack([np.full_like(s, v), c + (d - c) * s]) for v in (a, b)])
-    tip = tip_position(edge[:, 0], edge[:, 1])
+    edge = np.concatenate(
+        [np.column_stack([a + (b - a) * s, np.full_like(s, v)]) for v in (c, d)]
+        + [np.column_stack([np.full_like(s, v), c + (d - c) * s]) for v in (a, b)]
+    )
+    tip = tip_position(edge[:, 0], edge[:, 1], leg)
     np.testing.assert_allclose([np.ptp(tip[:, 0]), np.ptp(tip[:, 1])], [x_max, y_max], rtol=1e-5)
+
+
+def test_bad_hip_angle_convention_raises():
+    with pytest.raises(ValueError, match="hip_angle_from"):
+        dataclasses.replace(LEG, hip_angle_from="diagonal")
 
 
 def test_evaluation_functions_eq_4_to_6():
@@ -120,8 +217,7 @@ def test_fig7_example_switching_times():
     """Tomori2018 Fig. 7: ω1 = 0.4 Hz, φ1 = π/2, ω2 = 0.2 Hz, φ2 = 23π/16. Solving eq. 3 by hand:
     w1 >= 0 on [0, 0.625] and [1.875, 3.125] s, w2 >= 0 on [1.40625, 3.90625] s (period 5 s)."""
     p = RectangleWaveParams()
-    expected = {0.3: (1, 0), 1.0: (0, 0), 1.6: (0, 1), 2.5: (0, 0), 3.5: (0, 1), 4.1: (0, 0), 4.7: (1, 0),
-                5.3: (1, 0)}
+    expected = {0.3: (1, 0), 1.0: (0, 0), 1.6: (0, 1), 2.5: (0, 0), 3.5: (0, 1), 4.1: (0, 0), 4.7: (1, 0), 5.3: (1, 0)}
     highs = valve_highs(np.array(list(expected)), p.omega, p.phase)
     for row, (pam1, pam2) in zip(highs, expected.values()):
         assert tuple(row[:2].astype(int)) == (pam1, pam2)

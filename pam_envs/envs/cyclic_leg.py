@@ -1,5 +1,7 @@
 """PAM/CyclicLeg-v1: the 2-DOF straight-fiber PAM leg of Tomori2018."""
 
+import dataclasses
+
 import mujoco
 import numpy as np
 from gymnasium import spaces
@@ -14,6 +16,7 @@ from pam_envs.pneumatics.drift import ParameterDrift
 from pam_envs.pneumatics.straight_fiber import StraightFiber
 from pam_envs.pneumatics.valves import SwitchingValve
 from pam_envs.robots.cyclic_leg import (
+    HIP_ANGLE_FROM,
     JOINT_NAMES,
     LEG,
     PAM_JOINT,
@@ -107,6 +110,7 @@ def add_leg(spec: mujoco.MjSpec, leg: CyclicLeg) -> None:
         leg.thigh_inertia,
         leg.hip_range,
         leg,
+        **_thigh_frame(leg),
     )
     end = _KNEE_PAM_END * leg.thigh_length  # knee PAMs along the thigh, belts on to the knee pulley
     for i, z in enumerate((-r, r), start=1):
@@ -159,6 +163,17 @@ def add_leg(spec: mujoco.MjSpec, leg: CyclicLeg) -> None:
         spec.add_tendon(name=name).wrap_joint(JOINT_NAMES[joint], coef)
 
 
+def _thigh_frame(leg: CyclicLeg) -> dict:
+    """The thigh body's orientation and hip axis that make the hip joint's angle the paper's θ1
+    (`leg.hip_angle_from`): from the horizontal, the body's x axis (along the thigh) points
+    forward at θ1 = 0 and the hinge turns it down about +y; from the vertical, it points down
+    (the body turned 90° about +y) and the hinge turns it forward about -y."""
+    if leg.hip_angle_from == "horizontal":
+        return {"quat": [1.0, 0.0, 0.0, 0.0], "axis": [0.0, 1.0, 0.0]}
+    half = np.pi / 4
+    return {"quat": [np.cos(half), 0.0, np.sin(half), 0.0], "axis": [0.0, -1.0, 0.0]}
+
+
 def _add_link(
     parent: mujoco.MjsBody,
     name: str,
@@ -170,14 +185,28 @@ def _add_link(
     inertia,
     joint_range,
     leg: CyclicLeg,
+    quat=(1.0, 0.0, 0.0, 0.0),
+    axis=(0.0, 1.0, 0.0),
 ) -> mujoco.MjsBody:
-    """A link body hinged at its origin about +y, its centre of mass at mid length, with its
-    pulley and its aluminium bar `bar`."""
+    """A link body at `pos` turned by `quat` from its parent, hinged at its origin about `axis`
+    (both in the parent's frame; a positive knee angle turns the shank down and back about +y), its
+    centre of mass at mid length, with its pulley and its aluminium bar `bar`."""
     body = parent.add_body(
-        name=name, pos=pos, mass=mass, ipos=[length / 2, 0, 0], inertia=list(inertia), explicitinertial=True
+        name=name,
+        pos=pos,
+        quat=list(quat),
+        mass=mass,
+        ipos=[length / 2, 0, 0],
+        inertia=list(inertia),
+        explicitinertial=True,
     )
     body.add_joint(
-        name=joint, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0], range=list(joint_range), damping=leg.joint_damping
+        name=joint,
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        axis=list(axis),
+        range=list(joint_range),
+        damping=leg.joint_damping,
+        solref_limit=list(leg.stop_solref),
     )
     pulley = body.add_geom(
         name=f"{joint}_pulley",
@@ -223,11 +252,22 @@ class CyclicLegTask(Task):
     camera_name = "side"
     metric_names = ("f", "width_x_m", "width_y_m")
 
-    def __init__(self, task: str = "large", tip_load: float = 0.0, drift: float = 0.0, params: CyclicLeg = LEG):
+    def __init__(
+        self,
+        task: str = "large",
+        tip_load: float = 0.0,
+        drift: float = 0.0,
+        params: CyclicLeg = LEG,
+        hip_angle_from: str | None = None,
+    ):
         if task not in TASKS:
             raise ValueError(f"task must be one of {TASKS}, got {task!r}")
         if not isinstance(params, CyclicLeg):
             raise TypeError(f"params must be a pam_envs.robots.cyclic_leg.CyclicLeg, got {type(params).__name__}")
+        if hip_angle_from is not None:
+            if hip_angle_from not in HIP_ANGLE_FROM:
+                raise ValueError(f"hip_angle_from must be one of {HIP_ANGLE_FROM}, got {hip_angle_from!r}")
+            params = dataclasses.replace(params, hip_angle_from=hip_angle_from)
         self.task_name, self.params = task, params
         self.tip_load = float(in_range("tip_load (kg)", tip_load, 0.0, MAX_TIP_LOAD))
         self.drift_std = float(in_range("drift", drift, 0.0, MAX_DRIFT))
@@ -416,8 +456,9 @@ class CyclicLegEnv(PamEnv):
     Y_t) - f(X_{t-1}, Y_{t-1}) with f(·) = 0 before the first step, so the episode's return is f
     of the whole trial (Tomori2018 eq. 4-6, all C = 0.5). X, Y are the widths (max - min) of the
     tip trajectory sampled at every env step from the exact joint angles (the potentiometer noise
-    would widen them by about 1 mm), X_max = 0.615 m and Y_max = 0.255 m the widths of the
-    workspace over the joint ranges.
+    would widen them by about 1 mm), X_max and Y_max the widths of the workspace over the joint
+    ranges (0.615 m and 0.255 m with θ1 from the horizontal, 0.627 m and 0.277 m from the
+    vertical).
 
     ## Starting State
     All valves low, the leg at rest in its P_l equilibrium under gravity (the nominal leg's,
@@ -430,7 +471,9 @@ class CyclicLegEnv(PamEnv):
     `task` in ("large", "horizontal", "vertical"); `tip_load` (kg, 0 to 2; Tomori2018 §5.3 uses
     0.5); `drift` (0 to 0.5, 0 = off: relative std of a slow random drift of each PAM's strength,
     60 s correlation time; each trial starts from a fresh draw, the time variation Tomori2018 §5.2
-    blames for the GA's non-monotone progress); `params` (a `pam_envs.robots.cyclic_leg.CyclicLeg`,
+    blames for the GA's non-monotone progress); `hip_angle_from` ("horizontal" or "vertical",
+    default the leg's: where θ1 is measured from, `pam_envs.robots.cyclic_leg`; the joint
+    angles observed are θ1, θ2 in that convention); `params` (a `pam_envs.robots.cyclic_leg.CyclicLeg`,
     default `LEG`: the leg's geometry, muscles, valves and rates; the model is built from it); and
     the base's `sensor_noise`, `latency` (s), `randomize`, `render_mode`.
 

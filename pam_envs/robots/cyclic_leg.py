@@ -1,17 +1,30 @@
 """The 2-DOF straight-fiber PAM leg of Tomori2018 (§2-3, Table 1) and its geometry.
 
-Angles (rad) follow Tomori2018 Fig. 4: θ1 is the thigh's angle below the forward horizontal at the
-hip, θ2 the knee's relative angle (the shank turns further back by θ2). The tip, in the sagittal
-plane with the hip at the origin (x forward, y up, m):
+Angles in rad. θ2 is the knee's relative angle (the shank turns further back by θ2). The paper's
+text does not say from where θ1 is measured (its Fig. 4 does; the text copy lacks it), so the
+convention is a parameter, `CyclicLeg.hip_angle_from`:
 
-    x = l2 cos θ1 + l3 cos(θ1 + θ2),   y = -(l2 sin θ1 + l3 sin(θ1 + θ2))
+  - "horizontal": θ1 is the thigh's angle below the forward horizontal at the hip;
+  - "vertical": θ1 is the thigh's angle forward of the downward vertical (the thigh points
+    φ = 90° - θ1 below the forward horizontal, and a larger θ1 raises it forward).
+
+With φ the thigh's angle below the forward horizontal (φ = θ1 or 90° - θ1), the tip, in the
+sagittal plane with the hip at the origin (x forward, y up, m):
+
+    x = l2 cos φ + l3 cos(φ + θ2),   y = -(l2 sin φ + l3 sin(φ + θ2))
+
+Both conventions share the knee and Table 1's ranges (θ1 40-80°, θ2 50-90°); the vertical one
+holds the thigh 10-50° below the horizontal instead of 40-80°, in front of the hip. The paper's
+tip point [0, -600] mm (Tomori2018 Fig. 15) is the posture φ = 50.3°, θ2 = 79.4°: θ1 = 50.3°
+inside Table 1's range when θ1 is measured from the horizontal, θ1 = 39.7° (0.3° outside) when
+from the vertical (θ1 = 40°, θ2 = 80° gives [0, -597] mm).
 
 Link 1 (355 mm) is the fixed frame above the hip that holds the hip muscles; links 2 and 3 are the
-thigh and the shank. With Table 1's ranges the paper's tip point [0, -600] mm (Tomori2018 Fig. 15)
-is at θ1 = 50.3°, θ2 = 79.4°, inside the workspace.
+thigh and the shank.
 
 `CyclicLeg` holds every number of the leg; the env builds the MuJoCo model's geometry (links,
-pulleys, joint ranges, masses, tendons) from it, so the MJCF holds none of them.
+pulleys, joint ranges, masses, tendons, the thigh's orientation) from it, so the MJCF holds none
+of them.
 """
 
 from dataclasses import dataclass
@@ -26,6 +39,8 @@ JOINT_NAMES = ("hip", "knee")
 PAM_JOINT = np.array([0, 0, 1, 1])  # joint of each PAM (hip, hip, knee, knee)
 PAM_SIGN = np.array([-1.0, 1.0, -1.0, 1.0])  # PAM_i1's tendon shortens as θi grows, PAM_i2's lengthens
 TASKS = ("large", "horizontal", "vertical")
+G = 9.81  # m/s², gravity of the MJCF scene (assets/cyclic_leg.xml)
+HIP_ANGLE_FROM = ("horizontal", "vertical")  # where θ1 is measured from (see the module docstring)
 
 
 @dataclass(frozen=True)
@@ -33,6 +48,8 @@ class CyclicLeg:
     """Numbers of the leg, its muscles, valves and trial."""
 
     # links and joints
+    hip_angle_from: str = "horizontal"  # assumed, one of HIP_ANGLE_FROM: θ1 below the forward
+    # horizontal; Tomori2018's text does not define it (docs/results/cyclic_leg.md, "Choices and why")
     frame_length: float = 0.355  # m, link 1 (Tomori2018 Table 1)
     thigh_length: float = 0.390  # m, link 2 (Tomori2018 Table 1)
     shank_length: float = 0.390  # m, link 3 (Tomori2018 Table 1)
@@ -45,6 +62,9 @@ class CyclicLeg:
     thigh_inertia: tuple = (0.0001, 0.00465, 0.00465)  # kg m², assumed: principal moments about the
     # thigh's centre of mass (at mid length), about m l² / 12 across the link
     shank_inertia: tuple = (0.00005, 0.00279, 0.00279)  # kg m², assumed: the same for the shank
+    stop_solref: tuple = (0.02, 1.0)  # s, 1: (time constant, damping ratio) of the joints' end
+    # stops, assumed: MuJoCo's default, a critically damped (inelastic) stop; the paper's stops are
+    # not described. A ratio of 0.1 (a bouncy stop) changes the learned f little (docs/results)
     joint_damping: float = 0.05  # N m s/rad, assumed: ball bearings and belt only (the muscles'
     # loss is `pam_damping`)
     pulley_radius: float = 0.025  # m, assumed (not in Tomori2018): a ±20° half range moves each PAM by
@@ -88,6 +108,8 @@ class CyclicLeg:
     weights: float = 0.5  # C1-C6, "all of the weight coefficients are set at 0.5" (Tomori2018 §5.1)
 
     def __post_init__(self):
+        if self.hip_angle_from not in HIP_ANGLE_FROM:
+            raise ValueError(f"hip_angle_from must be one of {HIP_ANGLE_FROM}, got {self.hip_angle_from!r}")
         for name in (
             "frame_length",
             "thigh_length",
@@ -121,6 +143,7 @@ class CyclicLeg:
             non_negative(name, getattr(self, name))
         for name in ("thigh_inertia", "shank_inertia"):
             positive(name, getattr(self, name), n=3)
+        positive("stop_solref", self.stop_solref, n=2)
         for name in ("hip_range", "knee_range"):
             low, high = in_range(name, getattr(self, name), -np.pi, np.pi, n=2)
             if not low < high:
@@ -145,6 +168,17 @@ class CyclicLeg:
         return np.array([np.mean(self.hip_range), np.mean(self.knee_range)])
 
     @property
+    def hip_sign(self) -> float:
+        """dφ/dθ1: +1 when θ1 is measured from the horizontal, -1 from the vertical (φ, the
+        thigh's angle below the forward horizontal, falls as θ1 grows)."""
+        return 1.0 if self.hip_angle_from == "horizontal" else -1.0
+
+    def thigh_angle(self, theta1):
+        """φ (rad): the thigh's angle below the forward horizontal at hip angle θ1 (rad)."""
+        theta1 = np.asarray(theta1, float)
+        return theta1 if self.hip_angle_from == "horizontal" else np.pi / 2 - theta1
+
+    @property
     def pam_coefficients(self) -> np.ndarray:
         """m/rad, the fixed tendon of each PAM (order `PAM_NAMES`): d(length)/d(joint angle)."""
         return PAM_SIGN * self.pulley_radius
@@ -160,19 +194,22 @@ LEG = CyclicLeg()
 
 
 def tip_position(theta1, theta2, leg: CyclicLeg = LEG) -> np.ndarray:
-    """Tip (x, y) in m, hip at the origin; angles in rad; broadcasts (last axis: x, y)."""
-    t1, t12 = np.asarray(theta1, float), np.asarray(theta1, float) + np.asarray(theta2, float)
-    x = leg.thigh_length * np.cos(t1) + leg.shank_length * np.cos(t12)
-    y = -(leg.thigh_length * np.sin(t1) + leg.shank_length * np.sin(t12))
+    """Tip (x, y) in m, hip at the origin; angles in rad (θ1 as `leg.hip_angle_from` measures it);
+    broadcasts (last axis: x, y)."""
+    phi = leg.thigh_angle(theta1)
+    shank = phi + np.asarray(theta2, float)
+    x = leg.thigh_length * np.cos(phi) + leg.shank_length * np.cos(shank)
+    y = -(leg.thigh_length * np.sin(phi) + leg.shank_length * np.sin(shank))
     return np.stack([x, y], axis=-1)
 
 
 def jacobian(theta1: float, theta2: float, leg: CyclicLeg = LEG) -> np.ndarray:
     """d(x, y)/d(θ1, θ2), shape (2, 2), m/rad."""
-    s1, c1 = np.sin(theta1), np.cos(theta1)
-    s12, c12 = np.sin(theta1 + theta2), np.cos(theta1 + theta2)
-    l2, l3 = leg.thigh_length, leg.shank_length
-    return np.array([[-l2 * s1 - l3 * s12, -l3 * s12], [-l2 * c1 - l3 * c12, -l3 * c12]])
+    phi = leg.thigh_angle(theta1)
+    s1, c1 = np.sin(phi), np.cos(phi)
+    s12, c12 = np.sin(phi + theta2), np.cos(phi + theta2)
+    l2, l3, k = leg.thigh_length, leg.shank_length, leg.hip_sign
+    return np.array([[k * (-l2 * s1 - l3 * s12), -l3 * s12], [k * (-l2 * c1 - l3 * c12), -l3 * c12]])
 
 
 def inverse_kinematics(x: float, y: float, leg: CyclicLeg = LEG) -> np.ndarray:
@@ -182,8 +219,15 @@ def inverse_kinematics(x: float, y: float, leg: CyclicLeg = LEG) -> np.ndarray:
     if not -1.0 <= cos2 <= 1.0:
         raise ValueError(f"tip ({x}, {y}) m is out of reach (distance must be <= {l2 + l3} m)")
     theta2 = np.arccos(cos2)
-    theta1 = np.arctan2(-y, x) - np.arctan2(l3 * np.sin(theta2), l2 + l3 * np.cos(theta2))
-    return np.array([theta1, theta2])
+    phi = np.arctan2(-y, x) - np.arctan2(l3 * np.sin(theta2), l2 + l3 * np.cos(theta2))
+    return np.array([leg.thigh_angle(phi), theta2])  # φ <-> θ1 is its own inverse
+
+
+def gravity_torque(theta1, theta2, mass: float, leg: CyclicLeg = LEG) -> np.ndarray:
+    """Torques (N m) about (θ1, θ2) of the gravity on a point mass `mass` (kg) at the tip (the
+    tip load of Tomori2018 §5.3), g = `G` down: τ = Jᵀ (0, -m g); a positive torque
+    drives the angle up."""
+    return jacobian(theta1, theta2, leg).T @ np.array([0.0, -G * mass])
 
 
 def manipulability_ellipse(theta1: float, theta2: float, leg: CyclicLeg = LEG):
