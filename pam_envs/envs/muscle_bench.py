@@ -5,7 +5,6 @@ from gymnasium import spaces
 
 from pam_envs.envs.base import PamEnv, PamVectorEnv
 from pam_envs.envs.layout import Field, ObservationLayout
-from pam_envs.envs.metrics import RunningStats
 from pam_envs.envs.task import Task
 from pam_envs.pneumatics.bank import MuscleBank
 from pam_envs.pneumatics.checks import non_negative
@@ -76,6 +75,27 @@ COMMAND_MEANING = {
 THREE_PORT_LINES = np.array([0, -1, 1])  # a < -1/3: exhaust, closed, a > 1/3: supply
 
 
+class _ErrorStats:
+    """RMS and maximum of the force error per world: the two aggregates the metrics need, with
+    `RunningStats`'s operations for them (the same values)."""
+
+    def __init__(self, worlds: int):
+        self.count, self.sumsq, self.max = np.zeros(worlds), np.zeros(worlds), np.zeros(worlds)
+        self._square = np.zeros(worlds)
+
+    def reset(self, ids) -> None:
+        self.count[ids], self.sumsq[ids], self.max[ids] = 0.0, 0.0, 0.0  # errors are >= 0
+
+    def add(self, error) -> None:
+        np.add(self.count, 1.0, out=self.count)
+        np.add(self.sumsq, np.multiply(error, error, out=self._square), out=self.sumsq)
+        np.maximum(self.max, error, out=self.max)
+
+    def rms(self) -> np.ndarray:
+        """sqrt(mean square); 0 before the first step (as `RunningStats.rms`)."""
+        return np.sqrt(self.sumsq / np.maximum(self.count, 1.0))
+
+
 class MuscleBenchTask(Task):
     """The rig's scripted stretch, the reference force and the force-control reward, per world."""
 
@@ -124,36 +144,41 @@ class MuscleBenchTask(Task):
     def bind(self, physics):
         w = physics.worlds
         self._servo = physics.model.actuator("servo").id
+        self._servo_ctrl = physics.ctrl[:, self._servo]  # a live view of the servo's command
         self._rngs = [None] * w
-        self._servo_length, self._servo_rate = np.zeros(w), np.zeros(w)
-        self._target_length, self._rate = np.zeros(w), np.zeros(w)
+        self._servo_length, self._target_length = np.zeros(w), np.zeros(w)
+        self._limit, self._neg_limit = np.zeros(w), np.zeros(w)  # m per control step, of each segment
         self._fraction, self._fraction_next = np.zeros(w), np.zeros(w)
-        self._reference, self._command = np.zeros(w), np.zeros(w)
-        self._error = RunningStats(w)
+        self._gap, self._step, self._ended = np.zeros(w), np.zeros(w), np.zeros(w, bool)
+        self._error = _ErrorStats(w)
         self._sensed = np.zeros((w, self.layout.size))
+        # the reference, the servo's rate and the command are kept in their observation columns
+        self._reference, self._servo_rate, self._command = (self._sensed[:, k] for k in (3, 4, 5))
 
     # --- the rig's scripted stretch and the reference force --------------------------------------
     def _next_segment(self, world, rng):
         """A new stretch target (m) and rate (m/s), and the next reference fraction, of one world."""
         l0 = MUSCLE.rest_length
         self._target_length[world] = rng.uniform(0.75 * l0, l0)
-        self._rate[world] = rng.uniform(*BENCH.stretch_rate)
+        limit = rng.uniform(*BENCH.stretch_rate) * self.control_dt  # m per control step
+        self._limit[world], self._neg_limit[world] = limit, -limit
         self._fraction_next[world] = rng.uniform(0.2, 0.8)
 
     def _update_reference(self):
         ceiling = self._max_force.force(BENCH.supply_pressure, self._servo_length)
-        self._reference = self._fraction * ceiling
+        np.multiply(self._fraction, ceiling, out=self._reference)
 
-    def _advance_servo(self, physics):
-        gap = self._target_length - self._servo_length
-        limit = self._rate * self.control_dt
-        step = np.minimum(np.maximum(gap, -limit), limit)
-        self._servo_length = self._servo_length + step
-        self._servo_rate = step / self.control_dt
-        physics.ctrl[:, self._servo] = self._servo_length - MUSCLE.rest_length
-        for world in np.flatnonzero(np.abs(gap) < 1e-9):  # a segment ends: rare, per world
-            self._fraction[world] = self._fraction_next[world]
-            self._next_segment(world, self._rngs[world])
+    def _advance_servo(self):
+        gap, step = self._gap, self._step
+        np.subtract(self._target_length, self._servo_length, out=gap)
+        np.minimum(np.maximum(gap, self._neg_limit, out=step), self._limit, out=step)
+        np.add(self._servo_length, step, out=self._servo_length)
+        np.divide(step, self.control_dt, out=self._servo_rate)
+        np.subtract(self._servo_length, MUSCLE.rest_length, out=self._servo_ctrl)
+        if np.less(np.abs(gap, out=gap), 1e-9, out=self._ended).any():  # a segment ends: rare, per world
+            for world in np.flatnonzero(self._ended):
+                self._fraction[world] = self._fraction_next[world]
+                self._next_segment(world, self._rngs[world])
         self._update_reference()
 
     # --- hooks -----------------------------------------------------------------------------------
@@ -173,26 +198,25 @@ class MuscleBenchTask(Task):
         return pressure
 
     def apply_action(self, physics, action):
-        a = action[:, 0]
+        a, command = action[:, 0], self._command
         valve = physics.bank.valves[0]
         if self.valve_kind in ("regulator", "proportional"):
-            self._command = (a + 1.0) / 2.0 * BENCH.supply_pressure
-            valve.set_command(self._command[:, None])
+            np.multiply(np.divide(np.add(a, 1.0, out=command), 2.0, out=command), BENCH.supply_pressure, out=command)
+            valve.set_command(self._sensed[:, 5:6])  # the command column, (W, 1)
         elif self.valve_kind == "pwm":
-            self._command = a.copy()
+            command[:] = a
             valve.set_command(valve.duty_from_signed(a[:, None]))
         else:
             line = THREE_PORT_LINES[np.digitize(a, (-1 / 3, 1 / 3))]
-            self._command = line.astype(float)
+            command[:] = line
             valve.set_command(line[:, None])
-        self._advance_servo(physics)
+        self._advance_servo()
 
     def sense(self, physics):
-        sensed = self._sensed
+        sensed = self._sensed  # columns 3-5 are kept up to date by the action and the servo
         sensed[:, 0] = physics.bank.pressure[:, 0]
         sensed[:, 1] = physics.pam_length()[:, 0]
         sensed[:, 2] = physics.pam_force()[:, 0]
-        sensed[:, 3], sensed[:, 4], sensed[:, 5] = self._reference, self._servo_rate, self._command
         return sensed  # a buffer: the core copies it
 
     def reward_terms(self, physics):
@@ -204,7 +228,7 @@ class MuscleBenchTask(Task):
         return {"force_n": self._sensed[:, 2].copy(), "pressure_pa": self._sensed[:, 0].copy()}
 
     def metrics(self, physics):
-        return {"force_rmse_n": self._error.rms, "force_max_error_n": self._error.max_or()}
+        return {"force_rmse_n": self._error.rms(), "force_max_error_n": self._error.max.copy()}
 
 
 class MuscleBenchEnv(PamEnv):
