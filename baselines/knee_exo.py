@@ -287,14 +287,28 @@ def fuzzy(env=None, **params):
     return FuzzyController(FuzzyParams(**params), **_position_task(env))
 
 
-def sofc(env=None, trained: bool = True, learn: bool = False, **params):
-    """The SOFC, starting from the table trained in simulation (`trained`, default) or from the
-    fuzzy table. Frozen by default (learn=False), as the paper evaluated its offline-trained table
-    (online training is its next step, Chandrapal2011 §7.8); learn=True keeps adapting each
-    world's table within its episode."""
-    return SOFController(
-        SOFCParams(learn=learn, **params), load_sofc_table() if trained else None, **_position_task(env)
-    )
+def _sofc(env, trained: bool, learn: bool, name: str, params: dict) -> SOFController:
+    """The SOFC with its protocol fixed by the baseline's name; `params["learn"]` (what the
+    optimizers pass back) must agree with it."""
+    if params.pop("learn", learn) != learn:
+        other = "sofc_online" if not learn else "sofc"
+        raise ValueError(f"learn: baseline {name!r} has learn={learn}; use baseline {other!r} for the other protocol")
+    table = load_sofc_table() if trained else None
+    return SOFController(SOFCParams(learn=learn, **params), table, **_position_task(env))
 
 
-BASELINES = {"fuzzy": fuzzy, "sofc": sofc}
+def sofc(env=None, trained: bool = True, **params):
+    """The SOFC with its table frozen: Table 7.3's protocol (Chandrapal2011 §7.7: the table
+    trained offline for 80 s, `trained`, runs as a fixed array; online training is the paper's
+    next step). `trained=False` starts from the fuzzy table."""
+    return _sofc(env, trained, False, "sofc", params)
+
+
+def sofc_online(env=None, trained: bool = True, **params):
+    """The SOFC learning online (eq. 7.9-7.10 on every step) from the trained table (`trained`)
+    or the fuzzy one: each world adapts its table within its episode and starts the next one
+    from the starting table again (Chandrapal2011 §7.7's next step)."""
+    return _sofc(env, trained, True, "sofc_online", params)
+
+
+BASELINES = {"fuzzy": fuzzy, "sofc": sofc, "sofc_online": sofc_online}

@@ -101,8 +101,15 @@ def test_observation_layout_names_units_and_sizes():
     assert track.names == ("contraction", "knee_angle", "knee_velocity", "pressure", "reference", "reference_rate")
     assert [track.field(name).unit for name in track.names] == ["1", "rad", "rad/s", "Pa", "1", "1/s"]
     assist = observation_layout("assist")
-    assert assist.names == ("contraction", "knee_angle", "knee_velocity", "pressure", "force_reference",
-                            "torque_estimate", "semg")
+    assert assist.names == (
+        "contraction",
+        "knee_angle",
+        "knee_velocity",
+        "pressure",
+        "force_reference",
+        "torque_estimate",
+        "semg",
+    )
     assert assist.size == 12 and assist["semg"] == slice(6, 12) and assist.field("torque_estimate").unit == "N m"
     env = gym.make(ENV_ID, task="step")
     assert env.observation_space.shape == (6,) and env.unwrapped.layout.names == track.names
@@ -134,9 +141,14 @@ def test_tracking_metric_is_the_rms_of_the_contraction_error():
     assert info["metrics"]["air_used_g"] > 0
 
 
-@pytest.mark.parametrize("kwargs, terms", [({"task": "track"}, ("tracking_error",)),
-                                           ({"task": "step"}, ("tracking_error",)),
-                                           ({"task": "assist"}, ("force_error",))])
+@pytest.mark.parametrize(
+    "kwargs, terms",
+    [
+        ({"task": "track"}, ("tracking_error",)),
+        ({"task": "step"}, ("tracking_error",)),
+        ({"task": "assist"}, ("force_error",)),
+    ],
+)
 def test_reward_is_the_sum_of_its_named_terms(kwargs, terms):
     env = gym.make(ENV_ID, **kwargs)
     env.reset(seed=1)
@@ -162,9 +174,16 @@ def test_step_steady_state_error_is_the_mean_error_over_the_last_second():
     assert info["metrics"]["steady_state_error_pct"] == pytest.approx(np.mean(errors[-100:]))
 
 
-@pytest.mark.parametrize("kwargs, word", [({"task": "walk"}, "task"), ({"load": "heavy"}, "load"),
-                                          ({"task": "step", "step_target": 0.3}, "step_target"),
-                                          ({"muscles": "mas20"}, "muscles"), ({"user": 1.0}, "user")])
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        ({"task": "walk"}, "task"),
+        ({"load": "heavy"}, "load"),
+        ({"task": "step", "step_target": 0.3}, "step_target"),
+        ({"muscles": "mas20"}, "muscles"),
+        ({"user": 1.0}, "user"),
+    ],
+)
 def test_bad_arguments_raise_value_error_naming_them(kwargs, word):
     with pytest.raises(ValueError, match=word):
         gym.make(ENV_ID, **kwargs)
@@ -179,16 +198,47 @@ def run(policy, steps, seed=0, **kwargs):
     return info["metrics"]
 
 
-@pytest.mark.parametrize("target, load, paper", [(0.05, "rig", 1.2), (0.10, "rig", 1.76), (0.15, "rig", 1.25),
-                                                 (0.10, "none", 0.07)])
-def test_fuzzy_step_steady_state_error_of_the_order_of_table_7_3(target, load, paper):
-    metrics = run(make_baseline(ENV_ID, "fuzzy"), 500, task="step", step_target=target, load=load)
-    assert metrics["steady_state_error_pct"] < max(3.0 * paper, 1.0)
+TABLE_7_3_LOADED = [(0.05, "rig", 1.2), (0.10, "rig", 1.76), (0.15, "rig", 1.25)]  # Chandrapal2011 Table 7.3, %
+
+
+@pytest.mark.parametrize("name", ["sofc", "fuzzy"])
+@pytest.mark.parametrize("target, load, paper", TABLE_7_3_LOADED)
+def test_step_steady_state_error_within_a_factor_of_3_of_table_7_3(name, target, load, paper):
+    """The paper's hardware ran the trained table frozen (`sofc`, §7.7); the claim is "same
+    order": a factor of 3 either way, over a 10 s episode's last second."""
+    metrics = run(make_baseline(ENV_ID, name), 1000, task="step", step_target=target, load=load)
+    assert paper / 3.0 < metrics["steady_state_error_pct"] < 3.0 * paper
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known miss (docs/results/knee_exo.md): the paper's 0.07 % is one encoder "
+    "count; fuzzy settles 4-5 counts off, the frozen SOFC 1.6 %",
+)
+@pytest.mark.parametrize("name", ["sofc", "fuzzy"])
+def test_unloaded_step_steady_state_error_within_a_factor_of_3_of_table_7_3(name):
+    metrics = run(make_baseline(ENV_ID, name), 1000, task="step", step_target=0.10, load="none")
+    assert 0.07 / 3.0 < metrics["steady_state_error_pct"] < 3.0 * 0.07
+
+
+def test_sofc_keeps_its_trained_table_and_sofc_online_changes_it():
+    """The two SOFC protocols: `sofc` runs the trained table frozen (Table 7.3's), `sofc_online`
+    corrects it on every step (eq. 7.9-7.10), so the same step differs."""
+    frozen, online = make_baseline(ENV_ID, "sofc"), make_baseline(ENV_ID, "sofc_online")
+    np.testing.assert_array_equal(frozen.initial_table, online.initial_table)
+    errors = [run(policy, 300, task="step", step_target=0.10)["steady_state_error_pct"] for policy in (frozen, online)]
+    np.testing.assert_array_equal(frozen.tables[0], frozen.initial_table)
+    assert np.count_nonzero(online.tables[0] != online.initial_table) > 10
+    assert errors[0] != errors[1]
+    assert make_baseline(ENV_ID, "sofc", learn=False).params.learn is False  # the optimizers pass `learn` back
+    for name, learn, other in (("sofc", True, "sofc_online"), ("sofc_online", False, "sofc")):
+        with pytest.raises(ValueError, match=f"learn.*{other}"):
+            make_baseline(ENV_ID, name, learn=learn)
 
 
 def test_trained_sofc_tracks_the_2_hz_reference_better_than_the_untrained_fuzzy_controller():
     fuzzy = run(make_baseline(ENV_ID, "fuzzy"), 400, seed=5, task="track")["tracking_rmse_pct"]
-    sofc = run(make_baseline(ENV_ID, "sofc", learn=False), 400, seed=5, task="track")["tracking_rmse_pct"]
+    sofc = run(make_baseline(ENV_ID, "sofc"), 400, seed=5, task="track")["tracking_rmse_pct"]
     assert sofc < 0.9 * fuzzy
 
 
@@ -219,8 +269,10 @@ def test_model_inertia_and_gravity_are_the_robot_constants(load):
     assert -d.qfrc_bias[dof] == pytest.approx(-robot.gravity_torque(0.4, load), rel=1e-6)  # at rest: gravity only
 
 
-@pytest.mark.parametrize("kwargs", [{"task": "step", "load": "none"}, {"task": "step", "load": "leg"},
-                                    {"task": "assist"}, {"muscles": "mas5x2"}])
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"task": "step", "load": "none"}, {"task": "step", "load": "leg"}, {"task": "assist"}, {"muscles": "mas5x2"}],
+)
 def test_every_configuration_passes_check_env_and_repeats_per_seed(kwargs):
     from gymnasium.utils.env_checker import check_env
 
@@ -272,7 +324,7 @@ def vector_env_episodes(env, policy, steps, seed):
     return np.array(actions), np.array(rewards)
 
 
-@pytest.mark.parametrize("name, params", [("fuzzy", {}), ("sofc", {"learn": True})])
+@pytest.mark.parametrize("name, params", [("fuzzy", {}), ("sofc_online", {})])
 def test_baseline_on_a_4_world_vector_env_repeats_each_single_env_episode(name, params):
     """Episodes of 60 steps (three per world, the SOFC learning its own table in each), worlds
     seeded 10..13 with randomized muscles and valves: world i == a single env seeded 10 + i."""

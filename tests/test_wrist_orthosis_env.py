@@ -50,13 +50,27 @@ def test_baseline_pressure_error_stays_under_25_mbar(healthy_run):
     assert 0.0 < metrics["pressure_error_max_mbar"] < 25.0  # Meng2015 Fig. 9
 
 
+def angle_rms(trace, steps):
+    """RMS (rad) of angle minus reference over the first `steps` steps."""
+    return np.sqrt(np.mean((trace["angle"][:steps] - trace["reference_angle"][:steps]) ** 2))
+
+
 def test_baseline_angle_error_of_the_papers_order_and_from_hysteresis(healthy_run):
     trace, metrics, _ = healthy_run
-    assert 1.0 < metrics["angle_rmse_deg"] < 12.0  # Meng2015 §IV: 6°
+    assert 6.0 / 3.0 < metrics["angle_rmse_deg"] < 3.0 * 6.0  # Meng2015 §IV: 6°, "same order": a factor of 3
     # Meng2015 §V blames the muscles' hysteresis, which its static model lacks: without it, far less
     ideal, _, _ = run_baseline(300, patient=HEALTHY, hysteresis=0.0)
-    rms = [np.sqrt(np.mean((t["angle"][:300] - t["reference_angle"][:300]) ** 2)) for t in (trace, ideal)]
-    assert rms[1] < 0.3 * rms[0]
+    assert angle_rms(ideal, 300) < 0.3 * angle_rms(trace, 300)
+
+
+def test_angle_error_grows_with_the_assumed_hysteresis_width(healthy_run):
+    """The sensitivity table of docs/results/wrist_orthosis.md: the angle error rises steadily with
+    the assumed half-width (20, 40 = the default, 60 N)."""
+    narrow, _, _ = run_baseline(300, patient=HEALTHY, hysteresis=20.0)
+    wide, _, _ = run_baseline(300, patient=HEALTHY, hysteresis=60.0)
+    errors = [angle_rms(t, 300) for t in (narrow, healthy_run[0], wide)]
+    assert errors[0] < errors[1] < errors[2]
+    assert 1.2 < errors[1] / errors[0] and 1.2 < errors[2] / errors[1]
 
 
 def test_without_torque_the_trajectory_reverses_at_the_angle_limit(healthy_run):
@@ -78,7 +92,7 @@ def test_patient_resisting_beyond_the_limit_slows_and_reverses_the_trajectory():
     first = first_reversal(trace)
     assert abs(trace["reference_angle"][first]) < ROBOT.angle_limit_deg * DEG - 5 * DEG  # before the angle limit
     assert abs(trace["torque"][first]) == pytest.approx(ROBOT.torque_limit, abs=0.2)  # at the torque limit
-    slowest = np.abs(trace["reference_speed"][first - 25:first + 1]).min()
+    slowest = np.abs(trace["reference_speed"][first - 25 : first + 1]).min()
     assert slowest < 0.3 * ROBOT.v_max_deg_s * DEG  # damped before the reversal (eq. 10-11)
     assert metrics["torque_limit_violations"] <= 2.0
 
@@ -140,8 +154,15 @@ def test_each_world_has_its_own_patient_drawn_per_episode_into_its_model():
 def test_spastic_patient_resists_fast_motion_per_world():
     """Each world's spasticity, from its own patient, acts on its own hinge."""
     spastic = {"impairment": (1.0, 1.0), "spastic_gain": 0.5}
-    vec = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", nthread=1, sensor_noise=0.0,
-                       patient=spastic, patient_torque=0.3)
+    vec = gym.make_vec(
+        ENV_ID,
+        num_envs=2,
+        vectorization_mode="vector_entry_point",
+        nthread=1,
+        sensor_noise=0.0,
+        patient=spastic,
+        patient_torque=0.3,
+    )
     vec.reset(seed=0)
     task, physics = task_of(vec), vec.unwrapped.physics
     action = np.tile([-1.0, -1.0, 0.0, -1.0], (2, 1))  # the flexor inflates at 50 % duty: the hand moves
@@ -154,22 +175,32 @@ def test_spastic_patient_resists_fast_motion_per_world():
     assert np.all(np.abs(physics.qvel[:, 0]) > task.hand["spastic_threshold"])  # above the reflex threshold
 
 
-@pytest.mark.parametrize("patient, word", [({"inertia": (-1e-3, 1e-3)}, r"inertia \(kg m\^2\) must lie in \[0, inf\]"),
-                                           ({"damping": (0.05, 0.02)}, r"damping .*low <= high"),
-                                           ({"impairment": (0.0, 1.5)}, r"impairment must lie in \[0, 1\]"),
-                                           ({"stiffness_factor": 0.5}, "stiffness_factor"),
-                                           ({"spastic_gain": -0.1}, "spastic_gain")])
+@pytest.mark.parametrize(
+    "patient, word",
+    [
+        ({"inertia": (-1e-3, 1e-3)}, r"inertia \(kg m\^2\) must lie in \[0, inf\]"),
+        ({"damping": (0.05, 0.02)}, r"damping .*low <= high"),
+        ({"impairment": (0.0, 1.5)}, r"impairment must lie in \[0, 1\]"),
+        ({"stiffness_factor": 0.5}, "stiffness_factor"),
+        ({"spastic_gain": -0.1}, "spastic_gain"),
+    ],
+)
 def test_bad_patients_raise_naming_the_parameter_and_its_range(patient, word):
     with pytest.raises(ValueError, match=word):
         gym.make(ENV_ID, patient=patient)
 
 
-@pytest.mark.parametrize("kwargs, word", [({"action_mode": "torque"}, "action_mode"),
-                                          ({"patient": {"height": 1.8}}, "patient"),
-                                          ({"patient": 3.0}, "patient"),
-                                          ({"hysteresis": -1.0}, "hysteresis"),
-                                          ({"patient_torque": 25.0}, "patient_torque"),
-                                          ({"params": {"pulley_radius": 0.01}}, "params")])
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        ({"action_mode": "torque"}, "action_mode"),
+        ({"patient": {"height": 1.8}}, "patient"),
+        ({"patient": 3.0}, "patient"),
+        ({"hysteresis": -1.0}, "hysteresis"),
+        ({"patient_torque": 25.0}, "patient_torque"),
+        ({"params": {"pulley_radius": 0.01}}, "params"),
+    ],
+)
 def test_bad_arguments_raise(kwargs, word):
     with pytest.raises(ValueError, match=word):
         gym.make(ENV_ID, **kwargs)
@@ -188,7 +219,7 @@ def test_reward_is_the_sum_of_its_terms_and_the_torque_term_penalizes_the_limit(
         assert reward == terms["angle_error"] + terms["torque_limit"]
         excess = max(abs(info["torque_nm"]) - ROBOT.torque_limit, 0.0)
         assert terms["torque_limit"] == pytest.approx(-10.0 * excess / ROBOT.torque_limit)
-        assert terms["angle_error"] == pytest.approx(-(info["angle_error_deg"] / 10.0) ** 2)
+        assert terms["angle_error"] == pytest.approx(-((info["angle_error_deg"] / 10.0) ** 2))
         penalized += terms["torque_limit"] < 0
     assert penalized > 0 and info["metrics"]["torque_limit_violations"] == penalized
 
@@ -262,6 +293,6 @@ def test_pressure_mode_world_i_of_a_batch_equals_the_single_env():
 def test_whole_episode_of_random_patients_meets_the_papers_numbers(seed):
     """40 s, about one trajectory period (Meng2015 Fig. 10), a random patient per seed."""
     _, metrics, _ = run_baseline(2000, seed=seed)
-    assert metrics["pressure_error_max_mbar"] < 25.0
-    assert 2.0 < metrics["angle_rmse_deg"] < 12.0
+    assert 0.0 < metrics["pressure_error_max_mbar"] < 25.0  # the paper's bound
+    assert 6.0 / 3.0 < metrics["angle_rmse_deg"] < 3.0 * 6.0  # the paper's 6°, a factor of 3 either way
     assert metrics["torque_limit_violations"] == 0.0
