@@ -1,25 +1,23 @@
-"""PAM/BipedWalk-v1 benchmark: throughput beside native actuators and Walker2d-v5, the walking
-statistics of `slip` and `slip_off` beside Li2025 §6, Fig. 10's vertical and horizontal stance
-forces, what sets its touchdown transient (`landings`), how `slip` copes with sensor noise,
-latency and randomized PAMs and valves, on `--unseen` seeds that no search used, and the Fig. 10
-/ Fig. 12 plots (docs/results/biped_walk_grf.png, biped_walk_grf_com_angle.png). Each table's
-seeds run as the worlds of one vector env (world i seeded as `gym.make` reset with that seed).
+"""Li2025 on PAM/BipedWalk-v1: the walking statistics of `slip` and `slip_off` beside Li2025 §6,
+Fig. 10's vertical and horizontal stance forces, the landings that set its touchdown transient,
+Fig. 12's statistics, how `slip` copes with sensor noise, latency and randomized PAMs and valves,
+and, with `--unseen`, seeds 100, 101, ... (no search ran on them; they compared the final
+candidates), with the Fig. 10 / Fig. 12 plots (docs/results/biped_walk_grf.png,
+biped_walk_grf_com_angle.png). Each table's seeds run as the worlds of one vector env through
+`run_episodes`. Throughput is benchmarks/throughput.py's.
 
     OMP_NUM_THREADS=1 python -m experiments.biped_walk [--seeds 10] [--steps 2200] [--unseen 40]
 """
 
 import argparse
-import time
 from pathlib import Path
 
-import gymnasium as gym
-import mujoco
 import numpy as np
-from experiments.biped_walk_search import has_slip_root
 
 import pam_envs  # noqa: F401  (registers the ids)
 from pam_envs.baselines.biped_walk import BASELINES
 from pam_envs.robots import biped
+from pam_envs.training.evaluate import make_vec, run_episodes
 from pam_envs.training.runs import package_versions
 
 ENV_ID = "PAM/BipedWalk-v1"
@@ -28,115 +26,72 @@ PAPER_OFF = {"gait_cycle_s": 1.456, "stance_s": 0.745, "swing_s": 0.711, "double
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
 WEIGHT = biped.PARAMS.total_mass * 9.81  # N
 DURATIONS = ("gait_cycle_s", "stance_s", "swing_s", "double_support_s")
-ROBUSTNESS = {"nominal (sensor noise as specified)": {}, "no sensor noise": {"sensor_noise": 0.0},
-              "sensor noise x2": {"sensor_noise": 2.0}, "sensing 5 ms late (latency, one sample)": {"latency": 0.005},
-              "PAM strength and valves ±2 % (randomize)": {"randomize": 0.02},
-              "the same ±5 %": {"randomize": 0.05}, "the same ±10 %": {"randomize": 0.10}}
+ROBUSTNESS = {
+    "nominal (sensor noise as specified)": {},
+    "no sensor noise": {"sensor_noise": 0.0},
+    "sensor noise x2": {"sensor_noise": 2.0},
+    "sensing 5 ms late (latency, one sample)": {"latency": 0.005},
+    "PAM strength and valves ±2 % (randomize)": {"randomize": 0.02},
+    "the same ±5 %": {"randomize": 0.05},
+    "the same ±10 %": {"randomize": 0.10},
+}
 # the columns of a trace row
 TIME, GRF, ANGLE, STANCE, VZ, KNEE = 0, slice(1, 5), slice(5, 7), slice(7, 9), 9, slice(10, 12)
 
 
-def fastest_per_step(run, repeats: int) -> float:
-    """Mean over steps of each step's fastest time (s) over `repeats` identical runs: the runs are
-    deterministic, so the minimum strips the time other processes took."""
-    return float(np.min([run() for _ in range(repeats)], axis=0).mean())
-
-
-def throughput(steps: int, repeats: int, worlds: int) -> dict[str, float]:
-    """Env steps/s: the env (seeded random actions, released at once), its model stepped natively
-    over the same substeps (the PAM actuators' bias fixed at the start's), Walker2d-v5, and the
-    vector env of `worlds` worlds on one thread (world-steps/s)."""
-    env = gym.make(ENV_ID, hold_s=0.0)
-    env.action_space.seed(0)
-    actions = np.array([env.action_space.sample() for _ in range(steps)])
-    base = env.unwrapped
-    substeps = base.batch.pneumatic_per_control * base.physics.physics_per_pneumatic
-
-    def env_steps(env=env, actions=actions):
-        env.reset(seed=0)
-        times = []
-        for action in actions:
-            start = time.perf_counter()
-            _, _, terminated, truncated, _ = env.step(action)
-            times.append(time.perf_counter() - start)
-            if terminated or truncated:
-                env.reset()
-        return times
-
-    def native_steps():
-        env.reset(seed=0)
-        model, data = base.physics.world_model(0), base.physics.world_data(0)
-        times = []
-        for _ in range(steps):
-            start = time.perf_counter()
-            mujoco.mj_step(model, data, nstep=substeps)
-            times.append(time.perf_counter() - start)
-        return times
-
-    vec = gym.make_vec(ENV_ID, num_envs=worlds, vectorization_mode="vector_entry_point", nthread=1, hold_s=0.0)
-    vec_actions = np.random.default_rng(0).uniform(-1, 1, (steps, worlds, 24))
-
-    def vector_steps():
-        vec.reset(seed=0)
-        times = []
-        for action in vec_actions:
-            start = time.perf_counter()
-            vec.step(action)
-            times.append((time.perf_counter() - start) / worlds)
-        return times
-
-    walker = gym.make("Walker2d-v5")
-    walker.action_space.seed(0)
-    walker_actions = [walker.action_space.sample() for _ in range(steps)]
-    env_steps()  # warm up
-    rates = {"env": 1 / fastest_per_step(env_steps, repeats), "native": 1 / fastest_per_step(native_steps, repeats),
-             "vector": 1 / fastest_per_step(vector_steps, repeats),
-             "walker": 1 / fastest_per_step(lambda: env_steps(walker, walker_actions), repeats)}
-    for closing in (env, vec, walker):
-        closing.close()
-    return rates
-
-
-def run(name, seeds, steps, roots=False, **env_kwargs):
-    """One trial per seed (`env_kwargs` to the env), the seeds as the worlds of one vector env,
-    each until it ends: per seed the episode's metrics, the time it lasted after release (s), the
-    fraction of it with neither foot on the ground and, with `roots`, the share of the stance legs'
-    samples in which eq. 11 has a root for P_m6; and per seed its trace after release (columns:
-    t, GRF x z per leg, eq. 15 angle per leg, stance switch per leg, the body's vertical velocity,
-    the knee offsets q (rad) per leg)."""
+def run(name, seeds, steps=2200, roots=False, **env_kwargs):
+    """One trial of baseline `name` per seed (`env_kwargs` to the env), the seeds as the worlds of
+    one vector env played by `run_episodes`: per seed the episode's metrics, the time it lasted
+    after release (s), the fraction of it with neither foot on the ground and, with `roots`, the
+    share of the stance legs' samples in which eq. 11 has a root for P_m6; and per seed its trace
+    after release (`trace_of`: the env's force plate and switches, the sensed body vertical
+    velocity and knee offsets)."""
     seeds = list(seeds)
-    vec = gym.make_vec(ENV_ID, num_envs=len(seeds), vectorization_mode="vector_entry_point", nthread=1,
-                       max_episode_steps=steps, **env_kwargs)
-    batch, physics, task = vec.unwrapped.batch, vec.unwrapped.physics, vec.unwrapped.task
-    model, layout, dt = physics.model, task.layout, task.control_dt
-    vz = model.joint("rootz").dofadr[0]
-    knees = [model.joint(f"knee_{leg}").qposadr[0] for leg in biped.LEGS]
-    law = biped.force_law(task.params)
-    policy = BASELINES[name](vec)
-    obs, _ = vec.reset(seed=seeds)
-    live = np.ones(len(seeds), bool)
-    rows, metrics, found = [[] for _ in seeds], [None] * len(seeds), [[] for _ in seeds]
-    while live.any():  # the batch itself: no autoreset, each world's episode ends once
-        obs, _, terminated, truncated, info = batch.step(policy.predict(obs)[0])
-        for w in np.flatnonzero(live & info["released"]):
-            rows[w].append([batch.elapsed_steps[w] * dt, *info["grf"][w].ravel(), *info["grf_com_angle_deg"][w],
-                            *info["stance"][w], physics.qvel[w, vz], *physics.qpos[w, knees]])
+    venv = make_vec(ENV_ID, len(seeds), env_kwargs, max_episode_steps=steps)
+    params = env_kwargs.get("params", biped.PARAMS)
+    layout, dt, law = venv.unwrapped.layout, venv.unwrapped.dt, biped.force_law(params)
+    policy = BASELINES[name](venv)
+    rows, found = [[] for _ in seeds], [[] for _ in seeds]
+
+    def on_step(step):
+        info = step.info
+        for w in np.flatnonzero(step.active & info["released"]):
+            obs = last_observation(step, w)
+            q = layout.get(obs, "joint_angle")
+            rows[w].append(
+                [
+                    step.index * dt,
+                    *info["grf"][w].ravel(),
+                    *info["grf_com_angle_deg"][w],
+                    *info["stance"][w],
+                    layout.get(obs, "vertical_velocity"),
+                    q[1],
+                    q[4],
+                ]
+            )
             if roots:
-                q, p = layout.get(obs[w], "joint_angle"), layout.get(obs[w], "pressure")
-                found[w] += [has_slip_root(q[3 * leg:3 * leg + 3], p[6 * leg:6 * leg + 6], law, task.params)
-                             for leg in range(2) if policy.stance[w, leg]]
-        for w in np.flatnonzero(live & (terminated | truncated)):
-            metrics[w] = {key: float(value[w]) for key, value in info["metrics"].items()}
-        live &= ~(terminated | truncated)
-    vec.close()
-    results = []
-    for w, trace in enumerate(rows):
-        trace = rows[w] = np.array(trace).reshape(-1, 12)
+                found[w] += stance_roots(obs, layout, policy.stance[w], law, params)
+
+    try:
+        episodes = run_episodes(venv, policy, seeds, on_step=on_step)
+    finally:
+        venv.close()
+    results, traces = [], []
+    for w, episode in enumerate(episodes):
+        trace = np.array(rows[w]).reshape(-1, 12)
         survival = trace[-1, TIME] - trace[0, TIME] + dt if trace.size else 0.0
         flight = float(np.mean(~trace[:, STANCE].any(axis=1))) if trace.size else 0.0
-        results.append({**metrics[w], "survival_s": survival, "flight_fraction": flight,
-                        "root_share": float(np.mean(found[w])) if found[w] else 0.0, "root_samples": len(found[w])})
-    return results, rows
+        results.append(
+            {
+                **episode["metrics"],
+                "survival_s": survival,
+                "flight_fraction": flight,
+                "root_share": float(np.mean(found[w])) if found[w] else 0.0,
+                "root_samples": len(found[w]),
+            }
+        )
+        traces.append(trace)
+    return results, traces
 
 
 def mean_ci(values, rng, resamples=2000):
@@ -150,31 +105,33 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--steps", type=int, default=2200)
-    parser.add_argument("--rate-steps", type=int, default=1000)
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--worlds", type=int, default=16, help="worlds of the vector env timed")
-    parser.add_argument("--unseen", type=int, default=0, help="also run seeds 100, 101, ... (no search used them)")
+    parser.add_argument("--unseen", type=int, default=0, help="also run seeds 100, 101, ... (no search ran on them)")
     args = parser.parse_args()
     # The gait is chaotic: a MuJoCo or numpy release moves single seeds' outcomes.
     print(", ".join(f"{name} {version}" for name, version in package_versions().items()), "\n")
-
-    rates = throughput(args.rate_steps, args.repeats, args.worlds)
-    labels = {"env": "PAM/BipedWalk-v1 (bank, 2 valves x 12 PAMs)",
-              "native": "same model and substeps, native actuators",
-              "vector": f"PAM/BipedWalk-v1, vector env of {args.worlds} worlds, 1 thread (per world)",
-              "walker": "Gymnasium Walker2d-v5"}
-    for key, label in labels.items():
-        print(f"| {label} | {rates[key]:,.0f} |")
-    print(f"(the env: {1e6 * (1 / rates['env'] - 1 / rates['native']):.0f} µs per step outside physics)")
 
     names = ("slip", "slip_off")
     results, traces = {}, {}
     for name in names:
         results[name], traces[name] = run(name, range(args.seeds), args.steps)
 
-    keys = ["steps", "survival_s", "distance_m", "speed_mps", "gait_cycle_s", "stance_s", "swing_s",
-            "double_support_s", "flight_fraction", "alternating_fraction", "grf_com_angle_mean_deg",
-            "grf_com_angle_var_deg2", "grf_com_angle_max_deg", "air_used_g", "fell"]
+    keys = [
+        "steps",
+        "survival_s",
+        "distance_m",
+        "speed_mps",
+        "gait_cycle_s",
+        "stance_s",
+        "swing_s",
+        "double_support_s",
+        "flight_fraction",
+        "alternating_fraction",
+        "grf_com_angle_mean_deg",
+        "grf_com_angle_var_deg2",
+        "grf_com_angle_max_deg",
+        "air_used_g",
+        "fell",
+    ]
     rng = np.random.default_rng(0)
     print(f"\n{args.seeds} seeds each; mean [95 % bootstrap CI] (min-max)\n")
     print("| metric | paper | slip | paper, no controller | slip_off |")
@@ -196,28 +153,33 @@ def main():
     for key in ("grf_com_angle_mean_deg", "grf_com_angle_var_deg2", "grf_com_angle_max_deg"):
         diff = [a[key] - b[key] for a, b in zip(results["slip"], results["slip_off"])]
         mean, low, high = mean_ci(diff, rng)
-        print(f"| {key} | {mean:.2f} [{low:.2f}, {high:.2f}] | smaller with slip in "
-              f"{sum(d < 0 for d in diff)}/{len(diff)} |")
+        print(
+            f"| {key} | {mean:.2f} [{low:.2f}, {high:.2f}] | smaller with slip in "
+            f"{sum(d < 0 for d in diff)}/{len(diff)} |"
+        )
     print("\nFig. 12 over the same window per seed (release to the earlier of the two falls), paired")
     windows = [min(a["survival_s"], b["survival_s"]) for a, b in zip(results["slip"], results["slip_off"])]
     stats = {name: np.array([angle_stats(rows, w) for rows, w in zip(traces[name], windows)]) for name in names}
     for k, key in enumerate(("mean", "variance", "max")):
         diff = stats["slip"][:, k] - stats["slip_off"][:, k]
         mean, low, high = mean_ci(diff, rng)
-        print(f"| {key} | slip {stats['slip'][:, k].mean():.2f} | slip_off {stats['slip_off'][:, k].mean():.2f} | "
-              f"{mean:.2f} [{low:.2f}, {high:.2f}] | smaller with slip in {sum(diff < 0)}/{len(diff)} |")
+        print(
+            f"| {key} | slip {stats['slip'][:, k].mean():.2f} | slip_off {stats['slip_off'][:, k].mean():.2f} | "
+            f"{mean:.2f} [{low:.2f}, {high:.2f}] | smaller with slip in {sum(diff < 0)}/{len(diff)} |"
+        )
     print(f"(window {np.mean(windows):.2f} s on average)")
-    print("\nFig. 10, mean vertical GRF over all stances (body weights; biped.stance_humps)")
+    print("\nFig. 10, mean vertical GRF over all stances (body weights; stance_humps)")
     print("| | touchdown (0-10 %) | first hump (10-50 %) | dip | second hump (50-90 %) |")
     for name in names:
         curves = all_stances(traces[name])
         if not len(curves):  # it fell before any stance was complete
             print(f"| {name} | no complete stance | | | |")
             continue
-        humps = biped.stance_humps(curves.mean(axis=0) / WEIGHT)
+        humps = stance_humps(curves.mean(axis=0) / WEIGHT)
         print(f"| {name} | " + " | ".join(f"{humps[k]:.2f}" for k in ("touchdown", "first", "dip", "second")) + " |")
-    print("\nFig. 10, mean horizontal GRF over all stances (body weights; + forward), at 0, 10, ..., 100 % of "
-          "the stance")
+    print(
+        "\nFig. 10, mean horizontal GRF over all stances (body weights; + forward), at 0, 10, ..., 100 % of the stance"
+    )
     for name in names:
         curves = all_stances(traces[name], axis=1)
         if not len(curves):
@@ -228,64 +190,164 @@ def main():
     found = np.array([row for rows in traces["slip"] if rows.size for row in landings(rows)])
     if found.size:
         vz, peak, trailing = found.T
-        print(f"\nLandings of slip (a foot's contact while the other carried the body for 0.1 s; {len(found)}): "
-              f"body vertical velocity at contact {np.median(vz):+.2f} m/s (10-90 %: {np.percentile(vz, 10):+.2f} to "
-              f"{np.percentile(vz, 90):+.2f}), peak force in the first 40 ms {np.median(peak):.2f} body weights, "
-              f"the other leg's lowest force in the 0.1 s before {np.median(trailing):.2f}; "
-              f"correlation of velocity and peak {np.corrcoef(vz, peak)[0, 1]:+.2f}")
+        print(
+            f"\nLandings of slip (a foot's contact while the other carried the body for 0.1 s; {len(found)}): "
+            f"body vertical velocity at contact {np.median(vz):+.2f} m/s (10-90 %: {np.percentile(vz, 10):+.2f} to "
+            f"{np.percentile(vz, 90):+.2f}), peak force in the first 40 ms {np.median(peak):.2f} body weights, "
+            f"the other leg's lowest force in the 0.1 s before {np.median(trailing):.2f}; "
+            f"correlation of velocity and peak {np.corrcoef(vz, peak)[0, 1]:+.2f}"
+        )
     print(f"\nslip when the env departs from its nominal model ({args.seeds} seeds each)")
     print("| env | >= 3 steps | 10 s without a fall | steps | speed (m/s) |")
     print("|---|---|---|---|---|")
     for label, kwargs in ROBUSTNESS.items():
         runs = results["slip"] if not kwargs else run("slip", range(args.seeds), args.steps, **kwargs)[0]
-        print(f"| {label} | {sum(m['steps'] >= 3 for m in runs)}/{len(runs)} | "
-              f"{sum(not m['fell'] for m in runs)}/{len(runs)} | {np.mean([m['steps'] for m in runs]):.1f} | "
-              f"{np.mean([m['speed_mps'] for m in runs]):.2f} |")
+        print(
+            f"| {label} | {sum(m['steps'] >= 3 for m in runs)}/{len(runs)} | "
+            f"{sum(not m['fell'] for m in runs)}/{len(runs)} | {np.mean([m['steps'] for m in runs]):.1f} | "
+            f"{np.mean([m['speed_mps'] for m in runs]):.2f} |"
+        )
     for name in names:
         three = sum(m["steps"] >= 3 for m in results[name])
-        print(f"{name}: >= 3 steps before a fall in {three}/{args.seeds} trials, "
-              f"no fall in {sum(not m['fell'] for m in results[name])}/{args.seeds}")
+        print(
+            f"{name}: >= 3 steps before a fall in {three}/{args.seeds} trials, "
+            f"no fall in {sum(not m['fell'] for m in results[name])}/{args.seeds}"
+        )
     if args.unseen:
         unseen(range(100, 100 + args.unseen), args.steps)
     plot(traces)
 
 
 def unseen(seeds, steps):
-    """`slip` on seeds no search used, nominal and with a 5 ms sensing delay: how many take 3 steps
-    and walk without a fall, the stance knee's flexion and how often eq. 11 has a root."""
+    """`slip` on seeds no search ran on (they compared the final candidates), nominal and with a
+    5 ms sensing delay: how many take 3 steps and walk without a fall, the stance knee's flexion
+    and how often eq. 11 has a root."""
     nominal, rows = run("slip", seeds, steps, roots=True)
     delayed, _ = run("slip", seeds, steps, latency=0.005)
     flexion = np.degrees(np.concatenate([r[:, KNEE][r[:, STANCE] > 0.5] for r in rows if r.size]))
     samples = np.array([m["root_samples"] for m in nominal])
     share = np.sum([m["root_share"] * n for m, n in zip(nominal, samples)]) / max(samples.sum(), 1)
     n = len(nominal)
-    print(f"\nslip on seeds {seeds[0]}-{seeds[-1]} (no search used them): >= 3 steps "
-          f"{sum(m['steps'] >= 3 for m in nominal)}/{n}, no fall {sum(not m['fell'] for m in nominal)}/{n}; "
-          f"sensing 5 ms late: >= 3 steps "
-          f"{sum(m['steps'] >= 3 for m in delayed)}/{n}, no fall {sum(not m['fell'] for m in delayed)}/{n}; "
-          f"stance knee flexion median {np.median(flexion):.1f}°; stance samples in which eq. 11 has a root for "
-          f"P_m6 {100 * share:.1f} %")
+    print(
+        f"\nslip on seeds {seeds[0]}-{seeds[-1]} (no search ran on them): >= 3 steps "
+        f"{sum(m['steps'] >= 3 for m in nominal)}/{n}, no fall {sum(not m['fell'] for m in nominal)}/{n}; "
+        f"sensing 5 ms late: >= 3 steps "
+        f"{sum(m['steps'] >= 3 for m in delayed)}/{n}, no fall {sum(not m['fell'] for m in delayed)}/{n}; "
+        f"stance knee flexion median {np.median(flexion):.1f}°; stance samples in which eq. 11 has a root for "
+        f"P_m6 {100 * share:.1f} %"
+    )
+
+
+# --- the analysis of the traces (Li2025 eq. 11, Fig. 10, Fig. 12) ---------------------------------
+def has_slip_root(q, p_gauge, law, params: biped.BipedParams = biped.PARAMS) -> bool:
+    """Whether eq. 11 has a root for P_m6 in [0, supply] at the leg's joint offsets `q` and gauge
+    pressures `p_gauge` (6 entries; #6 ignored) under the force law `law`: its residual changes
+    sign between the ends (P_m6 enters through the ankle stiffness alone)."""
+    pressures = np.tile(np.asarray(p_gauge, dtype=float), (2, 1))
+    pressures[:, 5] = 0.0, params.supply_pressure
+    stiffness = biped.joint_torque_and_stiffness(q, pressures, law, params)[1]
+    low, high = (biped.slip_residual(q, k[1], k[2], params) for k in stiffness)
+    return bool(low * high < 0.0)
+
+
+def last_observation(step, world: int):
+    """World `world`'s observation after a `run_episodes` step: its episode's last one if it
+    just ended (the step's `obs` then shows the next episode's first)."""
+    return step.info["final_obs"][world] if step.done[world] else step.obs[world]
+
+
+def stance_roots(obs, layout, stance, law, params: biped.BipedParams = biped.PARAMS) -> list[bool]:
+    """`has_slip_root` of each leg in `stance` ((2,) booleans, left, right) at the joint offsets
+    and pressures of the observation `obs` (read by the env's `layout`)."""
+    q, p = layout.get(obs, "joint_angle"), layout.get(obs, "pressure")
+    return [
+        has_slip_root(q[3 * leg : 3 * leg + 3], p[6 * leg : 6 * leg + 6], law, params)
+        for leg in range(2)
+        if stance[leg]
+    ]
+
+
+def stance_profiles(on, force, points: int = 50, min_samples: int = 4) -> list:
+    """Each complete stance in one foot's trace: `on` its switch per sample, `force` its vertical
+    GRF; from a touchdown (off -> on) to the liftoff after it, of at least `min_samples` samples,
+    resampled to `points` samples over 0-100 % of the stance. A stance under way at the start or
+    the end of the trace is left out."""
+    on, force = np.asarray(on, dtype=bool), np.asarray(force, dtype=float)
+    edges = np.flatnonzero(np.diff(on.astype(int)))
+    return [
+        np.interp(np.linspace(0, 1, points), np.linspace(0, 1, end - start), force[start + 1 : end + 1])
+        for start, end in zip(edges[:-1], edges[1:])
+        if not on[start] and end - start >= min_samples
+    ]
+
+
+def stance_humps(profile) -> dict:
+    """The M of Li2025 Fig. 10 in a vertical GRF resampled over one stance (touchdown to liftoff,
+    any unit, >= 10 samples): `touchdown` the largest value in the first 10 % (an impact peak),
+    `first` and `second` the largest in 10-50 % and 50-90 %, `dip` the smallest between those two.
+    An M has a dip below both humps; a single hump has `dip` equal to the lower of them."""
+    force = np.asarray(profile, dtype=float)
+    start, middle, end = (round(f * force.size) for f in (0.1, 0.5, 0.9))
+    first = start + int(np.argmax(force[start:middle]))
+    second = middle + int(np.argmax(force[middle:end]))
+    return {
+        "touchdown": float(force[:start].max()),
+        "first": float(force[first]),
+        "dip": float(force[first : second + 1].min()),
+        "second": float(force[second]),
+    }
+
+
+def fig12_stats(times, angles, until=np.inf) -> tuple[float, float, float]:
+    """Fig. 12's statistics of eq. 15's angle (deg) sampled at `times` (s after release): mean,
+    variance (deg²) and maximum over the samples up to `until` s (zeros without a sample)."""
+    early = np.asarray(angles, dtype=float)[np.asarray(times, dtype=float) <= until]
+    return (float(early.mean()), float(early.var()), float(early.max())) if early.size else (0.0, 0.0, 0.0)
+
+
+def fig12_smaller(on_times, on_angles, on_walked, off_times, off_angles, off_walked) -> np.ndarray:
+    """Which of Fig. 12's statistics are smaller with the SLIP controller (`on_*`) than without
+    (`off_*`), each trial's angles sampled at its times (s after release) over the time it walked
+    (s): mean, variance and maximum over the same window (release to the earlier end: `slip_off`
+    falls after one or two steps where the paper's walked, and a maximum grows with the steps
+    sampled), then mean and variance over the whole episodes (5 booleans)."""
+    window = min(on_walked, off_walked)
+    on, off = fig12_stats(on_times, on_angles, window), fig12_stats(off_times, off_angles, window)
+    whole_on, whole_off = fig12_stats(on_times, on_angles), fig12_stats(off_times, off_angles)
+    return np.less([*on, *whole_on[:2]], [*off, *whole_off[:2]])
+
+
+def counted_angles(rows) -> tuple[np.ndarray, np.ndarray]:
+    """A trace's eq. 15 angles (deg) that Fig. 12 counts (switch on, vertical GRF > 1 N, as the
+    env's statistics) and their times (s after release)."""
+    on = biped.angle_counted(rows[:, STANCE] > 0.5, rows[:, GRF].reshape(-1, 2, 2))
+    times = np.broadcast_to(rows[:, :1] - rows[0, TIME], on.shape)
+    return times[on], rows[:, ANGLE][on]
 
 
 def angle_stats(rows, until):
-    """Fig. 12's mean, variance and maximum of eq. 15's angle (deg; biped.angle_stats) over a
-    trace's stance samples (switch on, vertical GRF > 1 N, as the env's statistics) in the first
-    `until` seconds after release."""
-    on = biped.angle_counted(rows[:, STANCE] > 0.5, rows[:, GRF].reshape(-1, 2, 2))
-    times = np.broadcast_to(rows[:, :1] - rows[0, TIME], on.shape)
-    return biped.angle_stats(times[on], rows[:, ANGLE][on], until)
+    """Fig. 12's mean, variance and maximum of eq. 15's angle (deg) over a trace's counted stance
+    samples in the first `until` seconds after release."""
+    return fig12_stats(*counted_angles(rows), until)
 
 
-def stances(rows, leg, axis=2):
-    """GRF (N; `axis` 2 vertical, 1 horizontal) of each complete stance of `leg` in a trace,
-    resampled to 50 samples from touchdown to liftoff (biped.stance_profiles; the stance under
-    way at release left out)."""
-    return biped.stance_profiles(rows[:, 7 + leg] > 0.5, rows[:, axis + 2 * leg])
+def walked(rows) -> float:
+    """The time (s) a trace lasted after release."""
+    return float(rows[-1, TIME] - rows[0, TIME]) if rows.size else 0.0
 
 
-def all_stances(traces, axis=2):
+def stances(rows, leg, axis=2, points=50, min_samples=4):
+    """GRF (N; `axis` 2 vertical, 1 horizontal) of each complete stance of `leg` in a trace of at
+    least `min_samples` samples, resampled to `points` samples from touchdown to liftoff
+    (`stance_profiles`; the stance under way at release left out)."""
+    return stance_profiles(rows[:, 7 + leg] > 0.5, rows[:, axis + 2 * leg], points, min_samples)
+
+
+def all_stances(traces, axis=2, points=50, min_samples=4):
     """`stances` of both legs over all of a controller's traces, one row per stance."""
-    return np.array([c for rows in traces if rows.size for leg in (0, 1) for c in stances(rows, leg, axis)])
+    return np.array(
+        [c for rows in traces if rows.size for leg in (0, 1) for c in stances(rows, leg, axis, points, min_samples)]
+    )
 
 
 def landings(rows, before=20, peak=8):
@@ -297,10 +359,15 @@ def landings(rows, before=20, peak=8):
     found = []
     for leg in (0, 1):
         for k in np.flatnonzero(contact[1:, leg] & ~contact[:-1, leg]) + 1:
-            alone = not contact[k - before:k, leg].any() and contact[k - before:k, 1 - leg].all()
+            alone = not contact[k - before : k, leg].any() and contact[k - before : k, 1 - leg].all()
             if before <= k < len(rows) - peak and alone:
-                found.append((rows[k - 1, VZ], rows[k:k + peak, 2 + 2 * leg].max() / WEIGHT,
-                              rows[k - before:k, 4 - 2 * leg].min() / WEIGHT))
+                found.append(
+                    (
+                        rows[k - 1, VZ],
+                        rows[k : k + peak, 2 + 2 * leg].max() / WEIGHT,
+                        rows[k - before : k, 4 - 2 * leg].min() / WEIGHT,
+                    )
+                )
     return found
 
 
@@ -330,10 +397,15 @@ def plot(traces):
         curves = all_stances(traces[name])
         if curves.size:
             mean, std = curves.mean(axis=0), curves.std(axis=0)
-            line, = ax.plot(phase, mean, label=f"{name}: mean of {len(curves)} stances, vertical")
+            (line,) = ax.plot(phase, mean, label=f"{name}: mean of {len(curves)} stances, vertical")
             ax.fill_between(phase, mean - std, mean + std, alpha=0.2)
-            ax.plot(phase, all_stances(traces[name], axis=1).mean(axis=0), "--", color=line.get_color(),
-                    label=f"{name}: horizontal")
+            ax.plot(
+                phase,
+                all_stances(traces[name], axis=1).mean(axis=0),
+                "--",
+                color=line.get_color(),
+                label=f"{name}: horizontal",
+            )
     ax.axhline(WEIGHT, color="k", lw=0.8, label="body weight")
     ax.set_xlabel("stance (% from touchdown to liftoff), all seeds")
     ax.set_ylabel("GRF (N)")

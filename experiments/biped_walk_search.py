@@ -24,9 +24,12 @@ W times the share of Fig. 12's comparisons with `slip_off` (run on the nominal s
 count) only for a candidate whose nominal trials walk `--seconds` in at least N, with a mean gait
 cycle of at least `--gate-cycle` and a mean alternation of at least `--gate-alternation` (their
 shortfalls are also penalized, 10 per s and per unit); the others score their perturbed trials as
-falls at once. The shipped numbers (`biped.PARAMS`) come from a run with `--fig12-weight 30
---gate-cycle 1.0`. It starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON list
-in NAMES order) and prints one JSON line per candidate:
+falls at once. The shipped numbers (`biped.PARAMS`) come from generation 1 of a run with
+`--seeds 60 61 62 63 64 65 --seconds 10 --walk-weight 1 --gate-cycle 1.0 --fig12-weight 30
+--seed 32 --sigma 0.08` from an earlier flexed-knee walker, chosen among the run's best on seeds
+100-109 (Fig. 12's comparisons) and 0-9 (walking without sensor noise), rounded to 5 digits. It
+starts from the numbers in `biped.PARAMS` (or `--start FILE`, a JSON list in NAMES order) and
+prints one JSON line per candidate:
     OMP_NUM_THREADS=1 python -m experiments.biped_walk_search [--generations 30] [--seeds 60 ... 67]
         [--perturbed-seeds 68 ... 75 --latency 0.005 [--gate-walks 6 --gate-cycle 0.94
         --gate-alternation 0.81]]
@@ -40,26 +43,62 @@ from pathlib import Path
 import cma
 import numpy as np
 
+from experiments.biped_walk import (
+    ENV_ID,
+    WEIGHT,
+    fig12_smaller,
+    last_observation,
+    stance_humps,
+    stance_profiles,
+    stance_roots,
+)
 from pam_envs.baselines.biped_walk import MODE_ACTION, TABLE3_LATE, SlipParams, slip
-from pam_envs.envs.biped_walk import N_PAM, PID, TABLE1, BipedWalkEnv
+from pam_envs.envs.biped_walk import N_PAM, PID, TABLE1
 from pam_envs.robots import biped
+from pam_envs.training.evaluate import make_vec, run_episodes
 
-NAMES = ("theta_h0_deg", "hip_radius", "hip_contraction", "hold_press", "r3", "r4", "r5", "r6",
-         "solenoid_area", "lowest_margin", "damping", "c4", "c5", "prop_area_5", "theta_k0_deg")
-LOW = np.array([70.0, 0.0035, 0.06, 0.0, 0.009, 0.012, 0.015, 0.012, 3.5e-6, 0.004, 100.0, 0.24, 0.24, 5.0e-6,
-                150.0])
-HIGH = np.array([92.0, 0.0110, 0.28, 0.016, 0.015, 0.026, 0.034, 0.024, 5.5e-6, 0.030, 400.0, 0.36, 0.36, 1.0e-5,
-                 175.0])
-WEIGHT = biped.PARAMS.total_mass * 9.81  # N
+NAMES = (
+    "theta_h0_deg",
+    "hip_radius",
+    "hip_contraction",
+    "hold_press",
+    "r3",
+    "r4",
+    "r5",
+    "r6",
+    "solenoid_area",
+    "lowest_margin",
+    "damping",
+    "c4",
+    "c5",
+    "prop_area_5",
+    "theta_k0_deg",
+)
+LOW = np.array([70.0, 0.0035, 0.06, 0.0, 0.009, 0.012, 0.015, 0.012, 3.5e-6, 0.004, 100.0, 0.24, 0.24, 5.0e-6, 150.0])
+HIGH = np.array(
+    [92.0, 0.0110, 0.28, 0.016, 0.015, 0.026, 0.034, 0.024, 5.5e-6, 0.030, 400.0, 0.36, 0.36, 1.0e-5, 175.0]
+)
 FOOT_FROM_KNEE = biped.PARAMS.theta_a0 - biped.PARAMS.theta_k0  # rad: θ_A0 - θ_K0, kept
 
 
 def current() -> np.ndarray:
     """The shipped numbers (biped.PARAMS, SlipParams) in NAMES order."""
     p = biped.PARAMS
-    return np.array([np.degrees(p.theta_h0), p.pam_radius[0], p.range_contraction[0], p.hold_press,
-                     *p.pam_radius[2:], p.solenoid_area, SlipParams().lowest_margin, p.damping,
-                     *p.range_contraction[3:5], p.prop_area[4], np.degrees(p.theta_k0)])
+    return np.array(
+        [
+            np.degrees(p.theta_h0),
+            p.pam_radius[0],
+            p.range_contraction[0],
+            p.hold_press,
+            *p.pam_radius[2:],
+            p.solenoid_area,
+            SlipParams().lowest_margin,
+            p.damping,
+            *p.range_contraction[3:5],
+            p.prop_area[4],
+            np.degrees(p.theta_k0),
+        ]
+    )
 
 
 def params_of(x, base: biped.BipedParams = biped.PARAMS) -> biped.BipedParams:
@@ -67,101 +106,147 @@ def params_of(x, base: biped.BipedParams = biped.PARAMS) -> biped.BipedParams:
     th, hip_r, hip_c, press, r3, r4, r5, r6, solenoid, _, damping, c4, c5, prop, tk = map(float, x)
     contraction, area = base.range_contraction, base.prop_area
     return dataclasses.replace(
-        base, theta_h0=float(np.radians(th)), theta_k0=float(np.radians(tk)),
-        theta_a0=float(np.radians(tk) + FOOT_FROM_KNEE), pam_radius=(hip_r, hip_r, r3, r4, r5, r6),
-        range_contraction=(hip_c, hip_c, contraction[2], c4, c5, contraction[5]), hold_press=press,
-        solenoid_area=solenoid, damping=damping, prop_area=(*area[:4], prop, area[5]))
+        base,
+        theta_h0=float(np.radians(th)),
+        theta_k0=float(np.radians(tk)),
+        theta_a0=float(np.radians(tk) + FOOT_FROM_KNEE),
+        pam_radius=(hip_r, hip_r, r3, r4, r5, r6),
+        range_contraction=(hip_c, hip_c, contraction[2], c4, c5, contraction[5]),
+        hold_press=press,
+        solenoid_area=solenoid,
+        damping=damping,
+        prop_area=(*area[:4], prop, area[5]),
+    )
 
 
-def make_env(x, **kwargs) -> BipedWalkEnv:
-    """The env of candidate `x`: its model built from `params_of(x)` (`kwargs` to the env)."""
-    return BipedWalkEnv(params=params_of(x), **kwargs)
+HOLD_S = 1.0  # s held before release: Li2025 §5.2.1, the env's default
+
+
+class Scripted:
+    """A policy that plays `actions` in order (the last one from then on), the same in every world."""
+
+    def __init__(self, actions):
+        self.actions, self.k = np.asarray(actions, dtype=np.float32), 0
+
+    def reset(self):
+        self.k = 0
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        action = self.actions[min(self.k, len(self.actions) - 1)]
+        self.k += 1
+        return np.tile(action, (len(obs), 1)), state
 
 
 def pid_reach(x) -> float:
     """Slowest time (s) in which the airborne left leg's PID brings its six PAMs from the support
-    leg's pressures (Table 1, right) to within 5 % of Table 3's late ones (Li2025 §5.2.3: 200 ms)."""
-    env = make_env(x, hold_s=5.0, sensor_noise=0.0)
-    env.reset(seed=0)
+    leg's pressures (Table 1, right) to within 5 % of Table 3's late ones (Li2025 §5.2.3: 200 ms):
+    the robot of candidate `x` held (no sensor noise, so the observed pressures are the chambers'),
+    40 steps to Table 1's right-leg pressures, then 80 to Table 3's."""
+    params, settle, steps = params_of(x), 40, 80
     modes = np.full(N_PAM, MODE_ACTION[PID])  # PID on every PAM
-    supply = env.task.params.supply_pressure
 
     def act(target):
-        return np.concatenate([2 * np.asarray(target) / supply - 1, modes]).astype(np.float32)
+        return np.concatenate([2 * np.asarray(target) / params.supply_pressure - 1, modes])
 
-    for _ in range(40):
-        env.step(act(np.concatenate([TABLE1[6:], TABLE1[6:]])))
-    reached = np.full(6, np.inf)
-    for k in range(1, 81):
-        env.step(act(np.concatenate([TABLE3_LATE, TABLE1[6:]])))
-        inside = np.abs(env.physics.bank.pressure[0, :6] - TABLE3_LATE) <= 0.05 * TABLE3_LATE
-        reached = np.where(inside & np.isinf(reached), k * env.dt, reached)
+    policy = Scripted(
+        [act(np.concatenate([TABLE1[6:], TABLE1[6:]]))] * settle
+        + [act(np.concatenate([TABLE3_LATE, TABLE1[6:]]))] * steps
+    )
+    venv = make_vec(ENV_ID, 1, {"params": params, "hold_s": 5.0, "sensor_noise": 0.0}, max_episode_steps=settle + steps)
+    layout, dt, reached = venv.unwrapped.layout, venv.unwrapped.dt, np.full(6, np.inf)
+
+    def on_step(step):
+        nonlocal reached
+        k = step.index - settle
+        if k >= 1:
+            inside = np.abs(layout.get(step.obs[0], "pressure")[:6] - TABLE3_LATE) <= 0.05 * TABLE3_LATE
+            reached = np.where(inside & np.isinf(reached), k * dt, reached)
+
+    try:
+        run_episodes(venv, policy, [0], on_step=on_step)
+    finally:
+        venv.close()
     return float(reached.max())
 
 
-def trial(x, seed, seconds, count_roots=False, slip_on=1.0, **env_kwargs) -> dict:
-    """One `slip` episode (`slip_off` with `slip_on` 0) of candidate `x` (`env_kwargs` to the env:
-    `randomize`, `latency`, ...):
-    the metrics, the time walked, the airborne fraction, the front foot's largest force in the
-    last half of the hold, the back foot's mean force over its last 0.1 s (N), the front foot's
-    first touchdown after release (s), the vertical force of each complete stance of at least
-    0.15 s resampled to 20 points (body weights), eq. 15's angle (deg) per counted stance sample
-    (switch on, vertical GRF > 1 N, as the env's statistics) and its time after release (s), and,
-    with `count_roots`, the share of the stance samples in which eq. 11 has a root for P_m6 in
-    [0, supply] (`root_share`; about half a trial's time, so counted only when scored)."""
-    env = make_env(x, **env_kwargs)
-    params, hold_s, layout = env.task.params, env.task.hold_s, env.layout
-    policy = slip(env, lowest_margin=float(x[9]), slip_on=slip_on)
-    law = biped.force_law(params)
-    obs, _ = env.reset(seed=seed)
-    airborne, released, front, back, first = 0, 0, 0.0, [], 9.0
-    on, vertical, roots, angles = [], [], [], []
-    for _ in range(int((hold_s + seconds) / env.dt)):
-        obs, _, terminated, _, info = env.step(policy.predict(obs)[0])
-        if info["released"]:
-            released += 1
-            airborne += not info["stance"].any()
-            if first == 9.0 and info["stance"][0]:
-                first = env.time - hold_s
-            on.append(info["stance"])
-            vertical.append(info["grf"][:, 1] / WEIGHT)
-            counted = biped.angle_counted(info["stance"], info["grf"])
-            angles += [(env.time - hold_s, a) for a in info["grf_com_angle_deg"][counted]]
-            q, pressure = layout.get(obs, "joint_angle"), layout.get(obs, "pressure")
-            roots += [has_slip_root(q[3 * leg:3 * leg + 3], pressure[6 * leg:6 * leg + 6], law, params)
-                      for leg in range(2) if count_roots and policy.stance[0, leg]]
-        elif env.time > hold_s / 2:
-            front = max(front, float(info["grf"][0, 1]))
-            back.append(float(info["grf"][1, 1]))
-        if terminated:
-            break
-    return {**info["metrics"], "walked_s": env.time - hold_s, "airborne": airborne / max(released, 1),
-            "front_hold_n": front, "back_hold_n": float(np.mean(back[-20:])), "first_front_s": first,
-            "root_share": float(np.mean(roots)) if roots else 0.0, "angles": np.array(angles).reshape(-1, 2),
-            "profiles": [p for leg in range(2) for p in biped.stance_profiles(
-                np.array(on)[:, leg], np.array(vertical)[:, leg], points=20,
-                min_samples=round(0.15 * params.sensing_hz))]}
+def run_trials(x, seeds, seconds, count_roots=False, slip_on=1.0, hold_s=HOLD_S, **env_kwargs) -> list[dict]:
+    """One `slip` episode (`slip_off` with `slip_on` 0) of candidate `x` per seed, held `hold_s`
+    then `seconds` after release (`env_kwargs` to the env: `randomize`, `latency`, ...), the seeds
+    as the worlds of one vector env played by `run_episodes`. Per seed: the metrics, the time
+    walked, the airborne fraction, the front foot's largest force in the last half of the hold,
+    the back foot's mean force over its last 0.1 s (N), the front foot's first touchdown after
+    release (s), the vertical force of each complete stance of at least 0.15 s resampled to 20
+    points (body weights), eq. 15's angle (deg) per counted stance sample (switch on, vertical
+    GRF > 1 N, as the env's statistics) and its time after release (s), and, with `count_roots`,
+    the share of the stance samples in which eq. 11 has a root for P_m6 in [0, supply]
+    (`root_share`; about half a trial's time, so counted only when scored)."""
+    seeds, params = list(seeds), params_of(x)
+    venv = make_vec(
+        ENV_ID,
+        len(seeds),
+        {"params": params, "hold_s": hold_s, **env_kwargs},
+        max_episode_steps=int((hold_s + seconds) * params.sensing_hz),
+    )
+    layout, dt, law = venv.unwrapped.layout, venv.unwrapped.dt, biped.force_law(params)
+    policy = slip(venv, lowest_margin=float(x[9]), slip_on=slip_on)
+    n = len(seeds)
+    airborne, released, front, first = np.zeros(n), np.zeros(n), np.zeros(n), np.full(n, 9.0)
+    back, on, vertical, roots, angles = ([[] for _ in seeds] for _ in range(5))
 
+    def on_step(step):
+        info, t = step.info, step.index * dt - hold_s
+        for w in np.flatnonzero(step.active):
+            stance, grf = info["stance"][w], info["grf"][w]
+            if not info["released"][w]:
+                if t > -hold_s / 2:
+                    front[w] = max(front[w], float(grf[0, 1]))
+                    back[w].append(float(grf[1, 1]))
+                continue
+            released[w] += 1
+            airborne[w] += not stance.any()
+            if first[w] == 9.0 and stance[0]:
+                first[w] = t
+            on[w].append(stance)
+            vertical[w].append(grf[:, 1] / WEIGHT)
+            angles[w] += [(t, a) for a in info["grf_com_angle_deg"][w][biped.angle_counted(stance, grf)]]
+            if count_roots:
+                roots[w] += stance_roots(last_observation(step, w), layout, policy.stance[w], law, params)
 
-def has_slip_root(q, p_gauge, law, params: biped.BipedParams = biped.PARAMS) -> bool:
-    """Whether eq. 11 has a root for P_m6 in [0, supply] at the leg's joint offsets `q` and gauge
-    pressures `p_gauge` (6 entries; #6 ignored) under the force law `law`: its residual changes
-    sign between the ends (P_m6 enters through the ankle stiffness alone)."""
-    pressures = np.tile(np.asarray(p_gauge, dtype=float), (2, 1))
-    pressures[:, 5] = 0.0, params.supply_pressure
-    stiffness = biped.joint_torque_and_stiffness(q, pressures, law, params)[1]
-    low, high = (biped.slip_residual(q, k[1], k[2], params) for k in stiffness)
-    return bool(low * high < 0.0)
+    try:
+        episodes = run_episodes(venv, policy, seeds, on_step=on_step)
+    finally:
+        venv.close()
+    minimum = round(0.15 * params.sensing_hz)
+    return [
+        {
+            **e["metrics"],
+            "walked_s": e["sim_time"] - hold_s,
+            "airborne": airborne[w] / max(released[w], 1),
+            "front_hold_n": front[w],
+            "back_hold_n": float(np.mean(back[w][-20:])),
+            "first_front_s": first[w],
+            "root_share": float(np.mean(roots[w])) if roots[w] else 0.0,
+            "angles": np.array(angles[w]).reshape(-1, 2),
+            "profiles": [
+                p
+                for leg in range(2)
+                for p in stance_profiles(
+                    np.array(on[w])[:, leg], np.array(vertical[w])[:, leg], points=20, min_samples=minimum
+                )
+            ],
+        }
+        for w, e in enumerate(episodes)
+    ]
 
 
 def fig12_share(x, nominal, args):
-    """The share of Fig. 12's comparisons (biped.fig12_smaller: mean, variance, maximum over the
-    same window, mean and variance over whole episodes) that `slip` wins against `slip_off` on the
+    """The share of Fig. 12's comparisons (`fig12_smaller`: mean, variance, maximum over the same
+    window, mean and variance over whole episodes) that `slip` wins against `slip_off` on the
     nominal seeds; `nominal` the `slip` trials on `args.seeds`."""
-    wins = []
-    for m, seed in zip(nominal, args.seeds):
-        off = trial(x, seed, args.seconds, slip_on=0.0)
-        wins.append(biped.fig12_smaller(*m["angles"].T, m["walked_s"], *off["angles"].T, off["walked_s"]))
+    offs = run_trials(x, args.seeds, args.seconds, slip_on=0.0)
+    wins = [
+        fig12_smaller(*m["angles"].T, m["walked_s"], *off["angles"].T, off["walked_s"]) for m, off in zip(nominal, offs)
+    ]
     return float(np.mean(wins))
 
 
@@ -183,10 +268,12 @@ def m_score(profiles):
     0.25 counts), humps near 1.1, no touchdown peak above 1.4; None with fewer than 4 stances."""
     if len(profiles) < 4:
         return None
-    h = biped.stance_humps(np.mean(profiles, axis=0))
-    return (4.0 * min(min(h["first"], h["second"]) - h["dip"], 0.25)
-            - 2.0 * (abs(h["first"] - 1.1) + abs(h["second"] - 1.1))
-            - 2.0 * max(0.0, h["touchdown"] - 1.4))
+    h = stance_humps(np.mean(profiles, axis=0))
+    return (
+        4.0 * min(min(h["first"], h["second"]) - h["dip"], 0.25)
+        - 2.0 * (abs(h["first"] - 1.1) + abs(h["second"] - 1.1))
+        - 2.0 * max(0.0, h["touchdown"] - 1.4)
+    )
 
 
 def main():
@@ -195,28 +282,48 @@ def main():
     parser.add_argument("--population", type=int, default=8)
     parser.add_argument("--seed", type=int, default=31)
     parser.add_argument("--sigma", type=float, default=0.08)
-    parser.add_argument("--seeds", type=int, nargs="*", default=[60, 61, 62, 63, 64, 65, 66, 67],
-                        help="seeds of the nominal trials")
-    parser.add_argument("--perturbed-seeds", type=int, nargs="*", default=[],
-                        help="seeds of the trials run with --randomize and --latency")
+    parser.add_argument(
+        "--seeds", type=int, nargs="*", default=[60, 61, 62, 63, 64, 65, 66, 67], help="seeds of the nominal trials"
+    )
+    parser.add_argument(
+        "--perturbed-seeds",
+        type=int,
+        nargs="*",
+        default=[],
+        help="seeds of the trials run with --randomize and --latency",
+    )
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--walk-weight", type=float, default=3.0)
     parser.add_argument("--m-shape", type=float, default=4.0, help="weight of the Fig. 10 M score (0: off)")
-    parser.add_argument("--root-weight", type=float, default=0.0,
-                        help="weight of the share of stance samples in which eq. 11 has a root (0: off)")
-    parser.add_argument("--fig12-weight", type=float, default=0.0,
-                        help="weight of the share of Fig. 12's comparisons with slip_off won on the nominal seeds "
-                             "(0: off)")
+    parser.add_argument(
+        "--root-weight",
+        type=float,
+        default=0.0,
+        help="weight of the share of stance samples in which eq. 11 has a root (0: off)",
+    )
+    parser.add_argument(
+        "--fig12-weight",
+        type=float,
+        default=0.0,
+        help="weight of the share of Fig. 12's comparisons with slip_off won on the nominal seeds (0: off)",
+    )
     parser.add_argument("--start", help="JSON list in NAMES order (default: the shipped numbers)")
-    parser.add_argument("--randomize", type=float, default=0.0,
-                        help="the env's PAM and valve spread in the perturbed trials")
-    parser.add_argument("--latency", type=float, default=0.0,
-                        help="the env's sensing delay (s) in the perturbed trials")
-    parser.add_argument("--gate-walks", type=int, default=0,
-                        help="nominal trials that must walk --seconds before the perturbed ones count (0: no gate)")
+    parser.add_argument(
+        "--randomize", type=float, default=0.0, help="the env's PAM and valve spread in the perturbed trials"
+    )
+    parser.add_argument(
+        "--latency", type=float, default=0.0, help="the env's sensing delay (s) in the perturbed trials"
+    )
+    parser.add_argument(
+        "--gate-walks",
+        type=int,
+        default=0,
+        help="nominal trials that must walk --seconds before the perturbed ones count (0: no gate)",
+    )
     parser.add_argument("--gate-cycle", type=float, default=0.0, help="the gate's least mean gait cycle (s)")
-    parser.add_argument("--gate-alternation", type=float, default=0.0,
-                        help="the gate's least mean alternating fraction")
+    parser.add_argument(
+        "--gate-alternation", type=float, default=0.0, help="the gate's least mean alternating fraction"
+    )
     args = parser.parse_args()
     if not args.seeds + args.perturbed_seeds:
         parser.error("--seeds and --perturbed-seeds: give at least one seed")
@@ -224,8 +331,11 @@ def main():
         parser.error(f"--gate-walks: at most the {len(args.seeds)} nominal --seeds")
     perturbed = {"randomize": args.randomize, "latency": args.latency}
     start = np.array(json.loads(Path(args.start).read_text())) if args.start else current()
-    es = cma.CMAEvolutionStrategy(list(np.clip((start - LOW) / (HIGH - LOW), 0, 1)), args.sigma,
-                                  {"popsize": args.population, "bounds": [0, 1], "seed": args.seed, "verbose": -9})
+    es = cma.CMAEvolutionStrategy(
+        list(np.clip((start - LOW) / (HIGH - LOW), 0, 1)),
+        args.sigma,
+        {"popsize": args.population, "bounds": [0, 1], "seed": args.seed, "verbose": -9},
+    )
     for generation in range(args.generations):
         unit = es.ask()
         losses = []
@@ -237,12 +347,13 @@ def main():
                 losses.append(100.0 + reach)
             else:
                 count = args.root_weight > 0
-                trials = [trial(x, seed, args.seconds, count) for seed in args.seeds]
+                trials = run_trials(x, args.seeds, args.seconds, count) if args.seeds else []
                 walked = sum(m["walked_s"] >= args.seconds - 0.01 for m in trials)
                 cycle = float(np.nanmean([m["gait_cycle_s"] for m in trials])) if trials else np.nan
                 alternation = float(np.mean([m["alternating_fraction"] for m in trials])) if trials else np.nan
                 if walked >= args.gate_walks and not (cycle < args.gate_cycle or alternation < args.gate_alternation):
-                    trials += [trial(x, seed, args.seconds, count, **perturbed) for seed in args.perturbed_seeds]
+                    if args.perturbed_seeds:
+                        trials += run_trials(x, args.perturbed_seeds, args.seconds, count, **perturbed)
                 else:  # the nominal walk is the constraint: the perturbed trials count as falls at once
                     trials += [{**trials[0], "steps": 0, "walked_s": 0.0, "profiles": []} for _ in args.perturbed_seeds]
                 total = float(np.mean([score(m, args.seconds, args.walk_weight) for m in trials]))
@@ -254,14 +365,20 @@ def main():
                 root_share = float(np.mean([m["root_share"] for m in trials])) if count else None
                 if count:
                     total += args.root_weight * root_share * walks
-                fig12 = fig12_share(x, trials[:len(args.seeds)], args) if args.fig12_weight else None
+                fig12 = fig12_share(x, trials[: len(args.seeds)], args) if args.fig12_weight else None
                 if args.fig12_weight:
                     total += args.fig12_weight * fig12 * walks
                 losses.append(-total)
-                row.update(steps=[m["steps"] for m in trials], walked_s=[round(m["walked_s"], 2) for m in trials],
-                           swing_s=[round(m["swing_s"], 3) for m in trials], m_score=shape, root_share=root_share,
-                           fig12=fig12,
-                           nominal_cycle_s=cycle, nominal_alternation=alternation)
+                row.update(
+                    steps=[m["steps"] for m in trials],
+                    walked_s=[round(m["walked_s"], 2) for m in trials],
+                    swing_s=[round(m["swing_s"], 3) for m in trials],
+                    m_score=shape,
+                    root_share=root_share,
+                    fig12=fig12,
+                    nominal_cycle_s=cycle,
+                    nominal_alternation=alternation,
+                )
             print(json.dumps({"loss": round(losses[-1], 3), **row}), flush=True)
         es.tell(unit, losses)
 

@@ -8,11 +8,23 @@ import pytest
 from stable_baselines3.common.evaluation import evaluate_policy
 
 import pam_envs  # noqa: F401  (registers the ids)
-from pam_envs.baselines import make_baseline
+from experiments import biped_walk as trace
 from pam_envs.baselines.biped_walk import PHASES, TABLE2, TABLE3_EARLY, TABLE3_LATE, SlipParams, SlipWalker, slip
 from pam_envs.envs.base import PamEnv
-from pam_envs.envs.biped_walk import (CLOSED, EXHAUST, MODE_EDGES, N_PAM, PID, SUPPLY, TABLE1, BipedWalkEnv,
-                                      BipedWalkTask, GaitClock, foot_forces, observation_layout)
+from pam_envs.envs.biped_walk import (
+    CLOSED,
+    EXHAUST,
+    MODE_EDGES,
+    N_PAM,
+    PID,
+    SUPPLY,
+    TABLE1,
+    BipedWalkEnv,
+    BipedWalkTask,
+    GaitClock,
+    foot_forces,
+    observation_layout,
+)
 from pam_envs.pneumatics.constants import P_ATM
 from pam_envs.robots import biped
 from pam_envs.robots.biped import PARAMS
@@ -44,8 +56,12 @@ def test_mode_encoding_bands():
 
 
 def test_constructor_arguments_are_validated():
-    for kwargs, word in (({"hold_s": -1.0}, "hold_s"), ({"air_cost": 1e3}, "air_cost"),
-                         ({"start_noise": 0.5}, "start_noise"), ({"params": "stiff"}, "params")):
+    for kwargs, word in (
+        ({"hold_s": -1.0}, "hold_s"),
+        ({"air_cost": 1e3}, "air_cost"),
+        ({"start_noise": 0.5}, "start_noise"),
+        ({"params": "stiff"}, "params"),
+    ):
         with pytest.raises(ValueError, match=word):
             BipedWalkEnv(**kwargs)
     with pytest.raises(ValueError, match="lowest_margin"):
@@ -57,7 +73,7 @@ def test_pid_reaches_table3_late_pressures_within_200_ms():
     200 ms (tolerance 5 % as the initialization's, §5.2.1). On the held robot's left leg, in the
     air: from the support leg's pressures (Table 1, right leg) to Table 3's late stage."""
     env = held_env()
-    for k in range(40):  # the left leg to the support leg's pressures
+    for _ in range(40):  # the left leg to the support leg's pressures
         env.step(action(np.concatenate([TABLE1[6:], TABLE1[6:]]), [PID] * N_PAM))
     np.testing.assert_allclose(pressure(env)[:6], TABLE1[6:], rtol=0.1)  # the hips' ±10 % ripple
     target = np.concatenate([TABLE3_LATE, TABLE1[6:]])
@@ -191,7 +207,7 @@ def test_reward_terms_sum_to_the_reward_and_are_zero_while_held():
     env = BipedWalkEnv(hold_s=0.05)
     env.reset(seed=5)
     env.action_space.seed(5)
-    for k in range(40):
+    for _k in range(40):
         _, reward, terminated, _, info = env.step(env.action_space.sample())
         terms = info["reward_terms"]
         assert list(terms) == ["forward_velocity", "alive", "air"]
@@ -237,9 +253,17 @@ def test_gait_clock_durations_and_steps():
 def test_alternating_fraction_counts_in_phase_touchdowns_as_a_hop():
     """Two alternating touchdowns, then the legs land together (20 ms apart: in phase), twice:
     2 of the 6 touchdowns alternate. A touchdown by the same leg again does not alternate."""
-    events = {0.1: (1, 1), 0.18: (1, 0), 0.9: (1, 1),  # left, then right: alternating
-              1.2: (0, 0), 1.5: (1, 0), 1.52: (1, 1),  # both in the air, left and right land together
-              1.8: (0, 0), 2.1: (0, 1), 2.12: (1, 1)}  # again, right first
+    events = {
+        0.1: (1, 1),
+        0.18: (1, 0),
+        0.9: (1, 1),  # left, then right: alternating
+        1.2: (0, 0),
+        1.5: (1, 0),
+        1.52: (1, 1),  # both in the air, left and right land together
+        1.8: (0, 0),
+        2.1: (0, 1),
+        2.12: (1, 1),
+    }  # again, right first
     assert clock_metrics(events, 2.3)["alternating_fraction"] == pytest.approx(2 / 6)
     bounce = {0.1: (1, 1), 0.2: (1, 0), 0.5: (0, 0), 0.8: (1, 0)}  # left lands, lifts, lands again
     assert clock_metrics(bounce, 1.0)["alternating_fraction"] == pytest.approx(1 / 2)
@@ -256,8 +280,9 @@ def test_gait_clock_worlds_are_independent():
         if t == 0.2:
             clock.reset(np.array([1]))
             states[1] = (0, 1)
-        for world, new in enumerate((events.get(t, states[0]),
-                                     hop.get(t, states[1]) if t < 0.2 else events.get(round(t - 0.3, 3), states[1]))):
+        for world, new in enumerate(
+            (events.get(t, states[0]), hop.get(t, states[1]) if t < 0.2 else events.get(round(t - 0.3, 3), states[1]))
+        ):
             for leg in range(2):
                 if new[leg] and not states[world][leg]:
                     toe[world, leg] = toe[world, 1 - leg] + 0.2
@@ -283,8 +308,16 @@ def modes(act):
 def test_observation_fields_are_named_in_si_units():
     env = BipedWalkEnv(sensor_noise=0.0)
     observation, _ = env.reset(seed=0)
-    assert env.layout.names == ("joint_angle", "joint_velocity", "pressure", "foot_switch", "pitch", "pitch_rate",
-                                "forward_velocity", "vertical_velocity")
+    assert env.layout.names == (
+        "joint_angle",
+        "joint_velocity",
+        "pressure",
+        "foot_switch",
+        "pitch",
+        "pitch_rate",
+        "forward_velocity",
+        "vertical_velocity",
+    )
     assert env.layout.size == env.observation_space.shape[0] == 30
     np.testing.assert_array_equal(env.layout.get(observation, "pressure"), pressure(env))  # Pa
     assert env.layout.get(observation, "foot_switch").tolist() == [0.0, 1.0]  # the right foot down
@@ -420,8 +453,14 @@ def test_slip_on_a_4_world_vector_env_runs_each_world_as_the_single_env():
     """One `slip` policy over 4 worlds keeps a clock and phases per world: each world's episode is
     bitwise the single env's with its seed (the controller once kept one clock for all rows)."""
     steps, seeds, kwargs = 160, [11, 12, 13, 14], {"hold_s": 0.25}
-    vec = gym.make_vec("PAM/BipedWalk-v1", num_envs=4, vectorization_mode="vector_entry_point", nthread=1,
-                       max_episode_steps=steps, **kwargs)
+    vec = gym.make_vec(
+        "PAM/BipedWalk-v1",
+        num_envs=4,
+        vectorization_mode="vector_entry_point",
+        nthread=1,
+        max_episode_steps=steps,
+        **kwargs,
+    )
     policy = slip(vec)
     observation, _ = vec.reset(seed=seeds)
     observations, rewards = [observation.copy()], []
@@ -445,72 +484,77 @@ def test_evaluate_policy_on_a_2_env_vec_env_gives_the_single_env_returns():
     returns, lengths = evaluate_policy(slip(venv), venv, n_eval_episodes=2, return_episode_rewards=True)
     expected = [single_episode(seed, steps, **kwargs)[1] for seed in (20, 21)]
     assert sorted(lengths) == sorted(len(r) for r in expected) == [steps, steps]
-    np.testing.assert_allclose(sorted(returns), sorted(float(np.sum(r, dtype=np.float32)) for r in expected),
-                               rtol=1e-5)
+    np.testing.assert_allclose(sorted(returns), sorted(float(np.sum(r, dtype=np.float32)) for r in expected), rtol=1e-5)
 
 
-def walk(name, seed, seconds=4.0, **env_kwargs):
-    """`name`'s metrics over `seconds` after release (in `BipedWalkEnv(**env_kwargs)`), the front
-    (left) foot's first touchdown after release (s; inf if none), and the vertical force of each
-    complete stance of at least 0.15 s (the trailing toe's 15-45 ms re-touches left out), in body
-    weights, resampled to 20 points, and eq. 15's angle (deg) per counted stance sample (as the
-    env's statistics: switch on, vertical GRF > 1 N) with its time after release (s), and the time
-    walked (s)."""
-    env = BipedWalkEnv(**env_kwargs)
-    hold_s = env.task.hold_s
-    policy = make_baseline("PAM/BipedWalk-v1", name, env=env)
-    observation, _ = env.reset(seed=seed)
-    first_front, on, vertical, angles = np.inf, [], [], []
-    for _ in range(round((hold_s + seconds) / env.dt)):
-        observation, _, terminated, _, info = env.step(policy.predict(observation)[0])
-        if info["released"]:
-            if info["stance"][0] and first_front == np.inf:
-                first_front = env.time - hold_s
-            on.append(info["stance"])
-            vertical.append(info["grf"][:, 1] / (PARAMS.total_mass * 9.81))
-            counted = biped.angle_counted(info["stance"], info["grf"])
-            angles += [(env.time - hold_s, a) for a in info["grf_com_angle_deg"][counted]]
-        if terminated:
-            break
-    on, vertical = np.array(on), np.array(vertical)
-    profiles = [p for leg in range(2) for p in biped.stance_profiles(
-        on[:, leg], vertical[:, leg], points=20, min_samples=round(0.15 * PARAMS.sensing_hz))]
-    return {**info["metrics"], "first_front_touchdown_s": first_front, "stance_profiles": profiles,
-            "angles": np.array(angles).reshape(-1, 2), "walked_s": env.time - hold_s}
+PAPER_GAIT = {"gait_cycle_s": 1.574, "stance_s": 0.853, "swing_s": 0.721, "double_support_s": 0.080}  # Li2025 §6
+SAME_ORDER = 3.0  # a "same order" claim: within this factor of the paper's number either way
+
+
+def first_front_touchdown(rows, hold_s=1.0):
+    """The front (left) foot's first touchdown after release in a trace of
+    `experiments.biped_walk.run` (s; inf if none)."""
+    down = np.flatnonzero(rows[:, trace.STANCE][:, 0] > 0.5)
+    return rows[down[0], trace.TIME] - hold_s if down.size else np.inf
 
 
 def test_slip_takes_three_steps_forward():
-    metrics = walk("slip", 1)
+    (metrics,), _ = trace.run("slip", [1], steps=1000)  # 1 s held, 4 s walking
     assert metrics["steps"] >= 3 and metrics["distance_m"] > 0.3
 
 
 @pytest.fixture(scope="module")
 def unseen_walks():
-    """`slip` for 10 s on seeds 100-109, which no search of the robot's numbers used."""
-    return [walk("slip", seed, seconds=10.0) for seed in range(100, 110)]
+    """`slip` for 10 s on seeds 100-109: no search of the robot's numbers ran on them, but they
+    compared the search's final candidates, so they are not held out (docs/results/biped_walk.md)."""
+    return trace.run("slip", range(100, 110))
 
 
 @pytest.mark.slow
-def test_slip_walks_from_the_papers_start_in_8_of_10_unseen_seeds(unseen_walks):
+def test_slip_walks_from_the_papers_start_in_8_of_10_seeds(unseen_walks):
     """>= 3 steps (alternating touchdowns with forward progress) before any fall in >= 8 of 10
-    seeded trials, and 10 s without a fall in >= 8 of 10 too; the front foot, released in the
-    air, lands after a swing (>= 0.15 s), never at once (the start that falls backwards). No
-    search of the robot's numbers used seeds 100-109 (docs/results/biped_walk.md)."""
-    runs = unseen_walks
+    seeded trials (Li2025 §6: 3 steps, site-limited; a bound, so one-sided), and 10 s without a
+    fall in >= 8 of 10 too; the front foot, released in the air, lands after a swing (>= 0.15 s),
+    never at once (the start that falls backwards)."""
+    runs, rows = unseen_walks
     assert sum(m["steps"] >= 3 for m in runs) >= 8
     assert sum(not m["fell"] for m in runs) >= 8
-    assert min(m["first_front_touchdown_s"] for m in runs) >= 0.15
+    assert min(first_front_touchdown(r) for r in rows) >= 0.15
+
+
+@pytest.mark.slow
+def test_slip_gait_durations_are_the_papers_order(unseen_walks):
+    """Li2025 §6's gait cycle, stance, swing and double support, each as the mean over the trials
+    with that phase, within a factor of 3 of the paper's either way (the durations are misses in
+    detail: 0.86 s against 1.574 s for the cycle; the search scored swing and stance against the
+    paper's, docs/results/biped_walk.md)."""
+    runs, _ = unseen_walks
+    for name, paper in PAPER_GAIT.items():
+        values = [m[name] for m in runs if m[name] > 0]
+        assert paper / SAME_ORDER <= np.mean(values) <= paper * SAME_ORDER, (name, np.mean(values))
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 24: the model walks at 0.89 m/s, 3.4x Li2025's 0.26 m/s")
+def test_slip_speed_is_the_papers_order(unseen_walks):
+    """Li2025 §6's 0.26 m/s within a factor of 3 either way, mean over the trials."""
+    runs, _ = unseen_walks
+    speed = np.mean([m["speed_mps"] for m in runs])
+    assert 0.26 / SAME_ORDER <= speed <= 0.26 * SAME_ORDER, speed
 
 
 @pytest.mark.slow
 def test_slip_stance_force_is_m_shaped_around_body_weight(unseen_walks):
     """Li2025 Fig. 10: the vertical GRF of a stance is M-shaped around body weight. Mean over
-    every stance of the unseen seeds: two humps between 0.8 and 1.3 body weights with a dip at
-    least 0.05 below both (a straight-kneed model had a single hump: its dip was its second
-    hump). The paper's M has no touchdown transient; the first 10 % stays below 1.3 body weights
-    (the flexed knee gives 1.09 on seeds 100-139, a straight-kneed model 1.59;
-    docs/results/biped_walk.md)."""
-    humps = biped.stance_humps(np.mean([p for m in unseen_walks for p in m["stance_profiles"]], axis=0))
+    every stance of at least 0.15 s (the trailing toe's 15-45 ms re-touches left out), resampled
+    to 20 points: two humps between 0.8 and 1.3 body weights (two-sided around the paper's 1) with
+    a dip at least 0.05 below both (a straight-kneed model had a single hump: its dip was its
+    second hump). The paper's M has no touchdown transient; the first 10 % stays below 1.3 body
+    weights (the flexed knee gives 1.09, a straight-kneed model 1.59; docs/results/biped_walk.md).
+    Calibrated: the search scored the M."""
+    _, rows = unseen_walks
+    profiles = trace.all_stances(rows, points=20, min_samples=round(0.15 * PARAMS.sensing_hz)) / trace.WEIGHT
+    humps = trace.stance_humps(profiles.mean(axis=0))
     assert 0.8 <= humps["first"] <= 1.3 and 0.8 <= humps["second"] <= 1.3, humps
     assert humps["dip"] <= min(humps["first"], humps["second"]) - 0.05, humps
     assert humps["touchdown"] <= 1.3, humps
@@ -519,22 +563,26 @@ def test_slip_stance_force_is_m_shaped_around_body_weight(unseen_walks):
 @pytest.mark.slow
 def test_slip_keeps_the_grf_closer_to_the_com_vector_than_slip_off(unseen_walks):
     """Li2025 Fig. 12: eq. 15's angle has a smaller mean, variance and maximum with the SLIP
-    controller. `slip_off` falls after one or two steps (the paper's walked), so each seed is
-    compared over the same window, from release to the earlier fall: over `slip`'s whole 10 s the
-    maximum grows with the steps sampled, the trailing toe dragged at the friction limit in each
-    double support (docs/results/biped_walk.md). The whole episodes' mean and variance are
-    smaller too. Each in >= 8 of the 10 unseen seeds."""
-    offs = [walk("slip_off", seed, seconds=10.0) for seed in range(100, 110)]
-    smaller = sum(biped.fig12_smaller(*on["angles"].T, on["walked_s"], *off["angles"].T, off["walked_s"])
-                  for on, off in zip(unseen_walks, offs))  # window: mean, variance, max; whole: mean, variance
+    controller (a direction, so one-sided). `slip_off` falls after one or two steps (the paper's
+    walked), so each seed is compared over the same window, from release to the earlier fall:
+    over `slip`'s whole 10 s the maximum grows with the steps sampled, the trailing toe dragged at
+    the friction limit in each double support (docs/results/biped_walk.md). The whole episodes'
+    mean and variance are smaller too. Each in >= 8 of the 10 seeds. Calibrated: the search
+    scored these comparisons."""
+    _, on_rows = unseen_walks
+    _, off_rows = trace.run("slip_off", range(100, 110))
+    smaller = sum(
+        trace.fig12_smaller(*trace.counted_angles(on), trace.walked(on), *trace.counted_angles(off), trace.walked(off))
+        for on, off in zip(on_rows, off_rows)
+    )  # window: mean, variance, max; whole: mean, variance
     assert np.all(smaller >= 8), smaller
 
 
 @pytest.mark.slow
 def test_slip_keeps_walking_with_a_5ms_sensing_delay():
     """The env's `latency` (every sensor one 200 Hz sample late): `slip` still takes >= 3 steps on
-    every unseen seed and walks 10 s on most (35 of seeds 100-139; the numbers before the search
-    scored the delay walked 10 s on none of seeds 0-19 with it, docs/results/biped_walk.md)."""
-    runs = [walk("slip", seed, seconds=10.0, latency=0.005) for seed in range(100, 110)]
+    every one of seeds 100-109 and walks 10 s on most (36 of seeds 100-139; the numbers before the
+    search scored the delay walked 10 s on none of seeds 0-19 with it, docs/results/biped_walk.md)."""
+    runs, _ = trace.run("slip", range(100, 110), latency=0.005)
     assert all(m["steps"] >= 3 for m in runs)
     assert sum(not m["fell"] for m in runs) >= 6

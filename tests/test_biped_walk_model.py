@@ -17,10 +17,15 @@ STANCE = np.array([0.5, 0.1, 0.2, 0.15, 0.3, 0.3]) * 1e6  # Pa: Li2025 Table 1, 
 STANCE_POSES = np.radians([[0, k, a] for k in range(0, 51, 5) for a in range(-15, 31, 5)])  # the knee and ankle ranges
 # another robot: other reference angles, links and attachment points
 OTHER = dataclasses.replace(
-    PARAMS, theta_h0=PARAMS.theta_h0 + np.radians(2.0), theta_k0=PARAMS.theta_k0 - np.radians(6.0),
-    theta_a0=PARAMS.theta_a0 - np.radians(6.0), l1=0.42, l3=0.15,
+    PARAMS,
+    theta_h0=PARAMS.theta_h0 + np.radians(2.0),
+    theta_k0=PARAMS.theta_k0 - np.radians(6.0),
+    theta_a0=PARAMS.theta_a0 - np.radians(6.0),
+    l1=0.42,
+    l3=0.15,
     attach_parent=((-0.05, 0.05), *PARAMS.attach_parent[1:4], (-0.25, 0.01), PARAMS.attach_parent[5]),
-    attach_child=(*PARAMS.attach_child[:3], (-0.04, 0.03), *PARAMS.attach_child[4:]))
+    attach_child=(*PARAMS.attach_child[:3], (-0.04, 0.03), *PARAMS.attach_child[4:]),
+)
 
 
 def compiled(params=PARAMS):
@@ -153,8 +158,7 @@ def test_slip_residual_is_eq11_with_the_leg_stiffness_matrix():
         p = biped.foot_position(*theta)
         jac_inv = np.linalg.inv(biped.jacobian(*theta))
         force = jac_inv.T @ np.diag([k_k, k_a]) @ jac_inv @ p
-        assert biped.slip_residual(q, k_k, k_a) == pytest.approx(p[0] * force[1] - p[1] * force[0], rel=1e-9,
-                                                                 abs=1e-12)
+        assert biped.slip_residual(q, k_k, k_a) == pytest.approx(p[0] * force[1] - p[1] * force[0], rel=1e-9, abs=1e-12)
 
 
 def test_slip_pressure_satisfies_eq11_and_ignores_the_hip_angle():
@@ -182,7 +186,7 @@ def test_start_pose_balances_table1_with_the_hips_at_their_limits():
     np.testing.assert_allclose(pose[:, 0], Q_RANGE[0])
     law = biped.force_law()
     for leg in range(2):
-        torque = biped.joint_torque_and_stiffness(pose[leg], biped.TABLE1[6 * leg:6 * leg + 6], law)[0]
+        torque = biped.joint_torque_and_stiffness(pose[leg], biped.TABLE1[6 * leg : 6 * leg + 6], law)[0]
         assert np.all((Q_RANGE[1:, 0] < pose[leg, 1:]) & (pose[leg, 1:] < Q_RANGE[1:, 1])), pose
         np.testing.assert_allclose(torque[1:], 0.0, atol=1e-3)  # N m
 
@@ -192,40 +196,3 @@ def test_grf_com_angle_eq15():
     assert biped.grf_com_angle(np.array([0.1, 0.8]), np.array([-0.8, 0.1])) == pytest.approx(90.0)
     assert biped.grf_com_angle(np.array([1.0, 1.0]), np.array([0.0, 2.0])) == pytest.approx(45.0)
     np.testing.assert_allclose(biped.grf_com_angle([[0.0, 1.0], [1.0, 1.0]], [[0.0, 50.0], [0.0, 2.0]]), [0.0, 45.0])
-
-
-def test_stance_humps_tell_an_m_from_one_hump():
-    phase = np.linspace(0.0, 1.0, 50)
-    m = np.exp(-((phase - 0.25) / 0.12) ** 2) + np.exp(-((phase - 0.75) / 0.12) ** 2)  # two humps
-    humps = biped.stance_humps(m)
-    assert humps["first"] == pytest.approx(humps["second"], rel=0.02) and humps["first"] > 0.95
-    assert humps["dip"] == pytest.approx(2 * np.exp(-((0.25 / 0.12) ** 2)), abs=0.03)  # at mid-stance
-    one = biped.stance_humps(np.sin(np.pi * phase) + 2.0 * (phase < 0.05))  # impact, then one hump
-    assert one["touchdown"] > 2.0 and one["dip"] == pytest.approx(min(one["first"], one["second"]))
-
-
-def test_stance_profiles_keep_only_complete_stances():
-    on = np.array([1, 1, 0, 0, 1, 1, 1, 1, 0, 1, 1, 0, 1, 1], dtype=bool)  # under way, 4, 2, under way
-    force = np.arange(on.size, dtype=float)
-    profiles = biped.stance_profiles(on, force, points=5, min_samples=3)
-    assert len(profiles) == 1
-    np.testing.assert_allclose(profiles[0], np.linspace(4.0, 7.0, 5))  # touchdown to liftoff
-    assert len(biped.stance_profiles(on, force, points=5, min_samples=2)) == 2
-
-
-def test_fig12_compares_over_the_same_window_and_whole_episodes():
-    """`slip` walks 10 s with a small angle and one late 70° sample; `slip_off` falls at 2 s with
-    a larger, more spread angle: over the same window all three are smaller with `slip`, while
-    its whole-episode maximum would not be; the whole-episode mean and variance are."""
-    on_t = np.arange(0.0, 10.0, 0.005)
-    on_a = 10.0 + np.sin(on_t * 7.0)
-    on_a[np.searchsorted(on_t, 8.0)] = 70.0
-    off_t = np.arange(0.0, 2.0, 0.005)
-    off_a = 15.0 + 5.0 * np.sin(off_t * 7.0)
-    np.testing.assert_allclose(biped.angle_stats(off_t, off_a), (off_a.mean(), off_a.var(), off_a.max()))
-    assert biped.angle_stats(on_t, on_a, until=-1.0) == (0.0, 0.0, 0.0)
-    assert biped.angle_stats(on_t, on_a)[2] == 70.0 > off_a.max()
-    np.testing.assert_array_equal(biped.fig12_smaller(on_t, on_a, 10.0, off_t, off_a, 2.0), [True] * 5)
-    on_a[np.searchsorted(on_t, 1.0)] = 70.0  # now inside the window
-    np.testing.assert_array_equal(biped.fig12_smaller(on_t, on_a, 10.0, off_t, off_a, 2.0),
-                                  [True, True, False, True, True])

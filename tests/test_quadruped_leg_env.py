@@ -13,7 +13,13 @@ from pam_envs.baselines.quadruped_leg import BASELINES, model_joint_stiffness, s
 from pam_envs.envs.base import PamEnv
 from pam_envs.envs.quadruped_leg import BOTTOM_OUT_COST, QuadrupedLegEnv, QuadrupedLegTask
 from pam_envs.robots.quadruped_leg import (
-    FIG7_ELLIPSES, LEG, closed_chamber_stiffness, desired_joint_stiffness, joint_stiffness, static_torques)
+    FIG7_ELLIPSES,
+    LEG,
+    closed_chamber_stiffness,
+    desired_joint_stiffness,
+    joint_stiffness,
+    static_torques,
+)
 
 ENV_ID = "PAM/QuadrupedLeg-v1"
 
@@ -97,8 +103,17 @@ def test_observation_is_si_and_named():
     for _ in range(20):
         obs, *_ = env.step(np.zeros(4, np.float32))
     layout = env.layout
-    assert layout.names == ("joint_angle", "joint_velocity", "pressure", "foot_force", "height", "vertical_velocity",
-                            "ellipse_a", "ellipse_b", "ellipse_theta")
+    assert layout.names == (
+        "joint_angle",
+        "joint_velocity",
+        "pressure",
+        "foot_force",
+        "height",
+        "vertical_velocity",
+        "ellipse_a",
+        "ellipse_b",
+        "ellipse_theta",
+    )
     assert [layout.field(name).unit for name in ("pressure", "foot_force", "ellipse_a")] == ["Pa", "N", "m"]
     np.testing.assert_array_equal(layout.get(obs, "pressure"), physics.bank.pressure[0])
     assert 0.2e6 < layout.get(obs, "pressure").min() < LEG.max_pressure  # Pa, not MPa
@@ -116,8 +131,11 @@ def test_reward_is_the_sum_of_its_named_terms(task_name):
     env = QuadrupedLegEnv(task=task_name)
     obs, _ = env.reset(seed=6)
     policy = BASELINES["hop_thrust" if task_name == "hop" else "stiffness_ellipse"](env)
-    names = {"land": ["overload", "impact_speed", "on_stop", "bottom_out"], "hop": ["apex"],
-             "stiffness": ["stiffness_error"]}[task_name]
+    names = {
+        "land": ["overload", "impact_speed", "on_stop", "bottom_out"],
+        "hop": ["apex"],
+        "stiffness": ["stiffness_error"],
+    }[task_name]
     nonzero = 0
     for _ in range(150):
         obs, reward, terminated, truncated, info = env.step(policy.predict(obs)[0])
@@ -191,8 +209,7 @@ def test_landing_peak_is_set_by_the_links_on_the_ankle_spring_not_by_the_joint_s
     env = QuadrupedLegEnv(task="land", sensor_noise=0.0)
     steps = env.task.hold_steps + 60
     for seed in range(3):  # co-contraction at 0.5 and 0.8 MPa: the same posture, 1.6x the stiffness
-        soft, stiff = (run(env, BASELINES["fixed_cocontraction"](env, pressure=p), seed, steps)
-                       for p in (0.5e6, 0.8e6))
+        soft, stiff = (run(env, BASELINES["fixed_cocontraction"](env, pressure=p), seed, steps) for p in (0.5e6, 0.8e6))
         assert stiff["peak_grf_raw_n"] == pytest.approx(soft["peak_grf_raw_n"], rel=0.05)  # a mass on them: +26 %
 
 
@@ -216,6 +233,10 @@ def test_landing_joints_are_stiffened_by_the_air_trapped_behind_the_slow_regulat
 
 
 def test_planner_tracks_the_desired_stiffness_far_better_than_fixed_cocontraction():
+    """Lei2017 Figs. 9-10: "better tracking effectiveness" with the planner and its PID, curves
+    only (no number to band around), so a direction: one-sided against co-contraction. Predicted
+    (the paper's gains; nothing tuned on the error); the page's held-out seeds give 0.81 against
+    6.25 N m/rad."""
     env = QuadrupedLegEnv(task="stiffness")
     planner = run(env, BASELINES["stiffness_ellipse"](env), 3, 300)["stiffness_rmse_nm_per_rad"]
     fixed = run(env, BASELINES["fixed_cocontraction"](env), 3, 300)["stiffness_rmse_nm_per_rad"]
@@ -259,9 +280,10 @@ def test_hop_thrust_hops_closer_to_the_target_than_co_contraction():
         assert hop["bottomed_out"] == 0.0
 
 
-@pytest.mark.parametrize("task_name, baseline, steps", [("land", "stiffness_ellipse", 260),
-                                                        ("hop", "hop_thrust", 150),
-                                                        ("stiffness", "fixed_cocontraction", 60)])
+@pytest.mark.parametrize(
+    "task_name, baseline, steps",
+    [("land", "stiffness_ellipse", 260), ("hop", "hop_thrust", 150), ("stiffness", "fixed_cocontraction", 60)],
+)
 def test_baseline_on_four_worlds_plays_each_worlds_single_env_episode(task_name, baseline, steps):
     """Per-world policy state: world i of a 4-world vector env (seed 10 + i, same-step autoreset,
     episode_start passed on) gives bitwise the episode of the single env seeded 10 + i."""
@@ -307,7 +329,7 @@ def test_standing_leg_carries_its_weight_and_the_ankle_spring_balances_the_foot_
     model = physics.world_model(0)  # world 0's model (its muscles' bias) and state, forwarded
     data = physics.batch.get_data(0)
     mujoco.mj_forward(model, data)
-    (contact,) = data.contact[:data.ncon]
+    (contact,) = data.contact[: data.ncon]
     local = np.zeros(6)
     mujoco.mj_contactForce(model, data, 0, local)
     on_foot = contact.frame.reshape(3, 3).T @ local[:3]  # world frame; the normal points from the floor to the ball
@@ -332,12 +354,19 @@ def test_params_set_the_model_and_the_tasks_numbers():
     np.testing.assert_allclose(task.flexion_stops, LEG.flexion_stops - np.radians(0.5))
 
 
-@pytest.mark.parametrize("kwargs, word", [({"task": "fly"}, "task"), ({"drop_height": (0.3, 0.1)}, "drop_height"),
-                                          ({"body_mass": 0.0}, "body_mass"), ({"body_mass": 3.0}, "body_mass"),
-                                          ({"hop_height": (0.0, 0.1)}, "hop_height"),
-                                          ({"stiffness_segment": 0.0}, "stiffness_segment"),
-                                          ({"params": "leg"}, "params"),
-                                          ({"params": replace(LEG, slider_mass=5.0)}, "body_mass")])
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        ({"task": "fly"}, "task"),
+        ({"drop_height": (0.3, 0.1)}, "drop_height"),
+        ({"body_mass": 0.0}, "body_mass"),
+        ({"body_mass": 3.0}, "body_mass"),
+        ({"hop_height": (0.0, 0.1)}, "hop_height"),
+        ({"stiffness_segment": 0.0}, "stiffness_segment"),
+        ({"params": "leg"}, "params"),
+        ({"params": replace(LEG, slider_mass=5.0)}, "body_mass"),
+    ],
+)
 def test_bad_arguments_raise_naming_the_parameter(kwargs, word):
     with pytest.raises(ValueError, match=word):
         QuadrupedLegEnv(**kwargs)

@@ -527,7 +527,7 @@ def equilibrium(p_gauge, q_hip=0.0, law: IdentifiedPAM | None = None, params: Bi
     return q
 
 
-# --- the force plate's statistics (Li2025 eq. 15, Fig. 10, Fig. 12) ------------------------------
+# --- the force plate's statistics (Li2025 eq. 15, Fig. 12) ---------------------------------------
 def angle_counted(stance, grf):
     """Where eq. 15's angle counts for Fig. 12's statistics: the foot's switch on and its vertical
     GRF above 1 N (assumed: below it the force's direction is the plate's noise). `stance` (..., 2)
@@ -541,53 +541,3 @@ def grf_com_angle(com_vector, grf):
     com_vector, grf = np.asarray(com_vector, dtype=float), np.asarray(grf, dtype=float)
     dot = com_vector[..., 0] * grf[..., 0] + com_vector[..., 1] * grf[..., 1]
     return np.degrees(np.abs(np.arctan2(_cross(com_vector, grf), dot)))
-
-
-def stance_profiles(on, force, points: int = 50, min_samples: int = 4) -> list:
-    """Each complete stance in one foot's trace: `on` its switch per sample, `force` its vertical
-    GRF; from a touchdown (off -> on) to the liftoff after it, of at least `min_samples` samples,
-    resampled to `points` samples over 0-100 % of the stance. A stance under way at the start or
-    the end of the trace is left out."""
-    on, force = np.asarray(on, dtype=bool), np.asarray(force, dtype=float)
-    edges = np.flatnonzero(np.diff(on.astype(int)))
-    return [
-        np.interp(np.linspace(0, 1, points), np.linspace(0, 1, end - start), force[start + 1 : end + 1])
-        for start, end in zip(edges[:-1], edges[1:])
-        if not on[start] and end - start >= min_samples
-    ]
-
-
-def angle_stats(times, angles, until=np.inf) -> tuple[float, float, float]:
-    """Fig. 12's statistics of eq. 15's angle (deg) sampled at `times` (s after release): mean,
-    variance (deg²) and maximum over the samples up to `until` s (zeros without a sample)."""
-    early = np.asarray(angles, dtype=float)[np.asarray(times, dtype=float) <= until]
-    return (float(early.mean()), float(early.var()), float(early.max())) if early.size else (0.0, 0.0, 0.0)
-
-
-def fig12_smaller(on_times, on_angles, on_walked, off_times, off_angles, off_walked) -> np.ndarray:
-    """Which of Fig. 12's statistics are smaller with the SLIP controller (`on_*`) than without
-    (`off_*`), each trial's angles sampled at its times (s after release) over the time it walked
-    (s): mean, variance and maximum over the same window (release to the earlier end: `slip_off`
-    falls after one or two steps where the paper's walked, and a maximum grows with the steps
-    sampled), then mean and variance over the whole episodes (5 booleans)."""
-    window = min(on_walked, off_walked)
-    on, off = angle_stats(on_times, on_angles, window), angle_stats(off_times, off_angles, window)
-    whole_on, whole_off = angle_stats(on_times, on_angles), angle_stats(off_times, off_angles)
-    return np.less([*on, *whole_on[:2]], [*off, *whole_off[:2]])
-
-
-def stance_humps(profile) -> dict:
-    """The M of Li2025 Fig. 10 in a vertical GRF resampled over one stance (touchdown to liftoff,
-    any unit, >= 10 samples): `touchdown` the largest value in the first 10 % (an impact peak),
-    `first` and `second` the largest in 10-50 % and 50-90 %, `dip` the smallest between those two.
-    An M has a dip below both humps; a single hump has `dip` equal to the lower of them."""
-    force = np.asarray(profile, dtype=float)
-    start, middle, end = (round(f * force.size) for f in (0.1, 0.5, 0.9))
-    first = start + int(np.argmax(force[start:middle]))
-    second = middle + int(np.argmax(force[middle:end]))
-    return {
-        "touchdown": float(force[:start].max()),
-        "first": float(force[first]),
-        "dip": float(force[first : second + 1].min()),
-        "second": float(force[second]),
-    }
