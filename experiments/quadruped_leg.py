@@ -53,6 +53,33 @@ BASELINE_RUNS = (
     ("fixed_cocontraction", {"pressure": 0.8e6}),
 )
 SOFT_RUN = ("fixed_cocontraction", {"pressure": 0.2e6})  # bottoms out at a lower peak: the land reward must not pay it
+# Landing plans the shipped one was chosen against ("Choices and why"): Fig. 7(d)'s ellipse at
+# q* = (20°, 45°) carrying the whole weight, and the unconstrained search's best, whose hip
+# extensor saturates
+OTHER_PLANS = (
+    (
+        "stiffness_ellipse",
+        {
+            "ellipse_a": 3.6,
+            "ellipse_b": 24.4,
+            "ellipse_theta": 0.75 * np.pi,
+            "stance_hip": float(np.radians(20.0)),
+            "stance_knee": float(np.radians(45.0)),
+            "support": 1.0,
+        },
+    ),
+    (
+        "stiffness_ellipse",
+        {
+            "ellipse_a": 2.10,
+            "ellipse_b": 18.45,
+            "ellipse_theta": 1.90,
+            "stance_hip": float(np.radians(7.0)),
+            "stance_knee": float(np.radians(52.6)),
+            "support": 0.5,
+        },
+    ),
+)
 NO_PID = {"hip_kp": 0.0, "hip_ki": 0.0, "knee_kp": 0.0, "knee_ki": 0.0}
 
 
@@ -249,9 +276,8 @@ def print_landings(seeds):
             f" the land return)"
         )
         nominal = body_mass == LEG.slider_mass and ankle_stiffness == LEG.ankle_stiffness
-        table = [(name, params, landings(name, params, seeds, kwargs)) for name, params in BASELINE_RUNS]
-        if nominal:
-            table.append((*SOFT_RUN, landings(*SOFT_RUN, seeds, kwargs)))
+        runs = BASELINE_RUNS + (SOFT_RUN,) * nominal + OTHER_PLANS
+        table = [(name, params, landings(name, params, seeds, kwargs)) for name, params in runs]
         for name, params, runs in table:
             peak, stance, raw, momentum, energy, largest, stops = (
                 np.array([m[key] for m in runs])
