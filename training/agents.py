@@ -7,6 +7,8 @@
                     config), or a file in it. Only data is read (JSON, and tensors through
                     ``torch.load(weights_only=True)``): loading a run folder never runs code
                     from it; `model.zip` is not read, folders holding pickles are refused.
+                    An exported folder (`pam-envs export`) is such a folder with an
+                    ``export.json``: its files' sha256 are checked before any is read.
 """
 
 from __future__ import annotations
@@ -80,11 +82,15 @@ def load_agent(spec: str, env_id: str, env):
     path = Path(spec)
     if not path.exists():
         raise ValueError(
-            f"--agent {spec}: does not exist (an agent is 'random', 'baseline:NAME' or an existing run folder / file)"
+            f"--agent {spec}: does not exist (an agent is 'random', 'baseline:NAME', an existing run "
+            "folder / file or an exported folder)"
         )
+    from .export import MANIFEST, verify_export
     from .runs import read_meta, refuse_pickles
 
     run_dir = path if path.is_dir() else path.parent
+    if (run_dir / MANIFEST).exists():
+        verify_export(run_dir)
     meta = read_meta(run_dir)
     if meta["env_id"] != env_id:
         raise ValueError(f"--agent {spec}: was trained on {meta['env_id']}, not {env_id}")

@@ -1,25 +1,29 @@
 """`bench`: every env x every agent x seeds -> ``<out>/<env>/<agent>/seed<k>/eval.json`` and the
-leaderboard. Jobs (one evaluation or one training run each) run on `workers` local processes.
-Each result is written once: re-running an interrupted bench skips finished jobs and resumes
-unfinished training runs from their checkpoints."""
+leaderboard. Jobs (one evaluation or one training run each) run on a backend (`backends`: local
+processes, or Ray tasks); the results do not depend on it. Each result is written once:
+re-running an interrupted bench skips finished jobs and resumes unfinished training runs from
+their checkpoints. A training job also writes ``timing.json`` (its wall time, kept out of
+eval.json, which is the same on every backend)."""
 
 from __future__ import annotations
 
-import multiprocessing
-from concurrent.futures import as_completed
+import json
+import time
 from pathlib import Path
 
 from .agents import baseline_names
-from .evaluate import available_env_ids, check_workers, evaluate, pool
+from .backends import run_jobs
+from .evaluate import available_env_ids, check_workers, evaluate
 from .leaderboard import slug, write_leaderboard
 from .presets import Preset
-from .runs import atomic_write_json, progress_bar
+from .runs import atomic_write_json, package_versions, progress_bar, read_json
 from .train import load_config, train, validate
 
 
 def _eval_job(env_id: str, agent: str, seed: int, episodes: int, env_kwargs: dict, trajectory: bool, path: Path) -> str:
     result = evaluate(env_id, agent, episodes, seed, env_kwargs=env_kwargs, workers=1, trajectory=trajectory)
-    atomic_write_json(path, result | {"algo": None, "budget": 0, "train_env_steps": 0, "train_sim_time": 0.0})
+    extra = {"algo": None, "budget": 0, "train_env_steps": 0, "train_sim_time": 0.0, "versions": package_versions()}
+    atomic_write_json(path, result | extra)
     return f"{env_id} {agent} seed {seed}: {result['mean_return']:.4g}"
 
 
@@ -35,6 +39,8 @@ def _train_job(
     run_dir: Path,
 ) -> str:
     command = f"pam-envs train --env {env_id} --algo {algo} --seed {seed} --budget {budget} --out {run_dir}"
+    resumed = (Path(run_dir) / "checkpoint.json").exists()  # the wall time is then the last part only
+    start = time.perf_counter()
     result = train(
         env_id,
         algo,
@@ -49,7 +55,23 @@ def _train_job(
         trajectory=trajectory,
         command=command,
     )
-    return f"{env_id} {algo} seed {seed}: {result['mean_return']:.4g}"
+    wall = time.perf_counter() - start
+    atomic_write_json(Path(run_dir) / "timing.json", {"wall_time_s": wall, "resumed": resumed})
+    return f"{env_id} {algo} seed {seed}: {result['mean_return']:.4g} ({wall:.0f} s)"
+
+
+def _finished(path: Path, env_kwargs: dict) -> bool:
+    """Whether the job of `path` (an eval.json) is done; ValueError if it was done with other env
+    kwargs (an older preset's protocol: its results would be mixed with this one's)."""
+    if not path.exists():
+        return False
+    done = read_json(path).get("env_kwargs") or {}
+    if json.loads(json.dumps(env_kwargs)) != done:
+        raise ValueError(
+            f"--out: {path} was evaluated with env kwargs {done}, the preset gives {env_kwargs}; "
+            "use another --out (or delete that result)"
+        )
+    return True
 
 
 def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None = None) -> list[tuple]:
@@ -57,11 +79,11 @@ def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None 
     args) pairs, training first (the long ones)."""
     todo, evals = [], []
     for env_id in env_ids:
-        env_dir = out / slug(env_id)
+        env_dir, env_kwargs = out / slug(env_id), preset.kwargs(env_id)
         for agent in [f"baseline:{name}" for name in baseline_names(env_id)] + ["random"]:
             for seed in preset.seeds:
                 path = env_dir / slug(agent) / f"seed{seed}" / "eval.json"
-                if not path.exists():
+                if not _finished(path, env_kwargs):
                     evals.append(
                         (
                             _eval_job,
@@ -70,7 +92,7 @@ def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None 
                                 agent,
                                 seed,
                                 preset.eval_episodes,
-                                preset.env_kwargs,
+                                env_kwargs,
                                 seed == preset.seeds[0],
                                 path,
                             ),
@@ -82,7 +104,7 @@ def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None 
             config = load_config(algo, env_id) | preset.overrides.get(algo, {})
             for seed in preset.seeds:
                 run_dir = env_dir / algo / f"seed{seed}"
-                if not (run_dir / "eval.json").exists():
+                if not _finished(run_dir / "eval.json", env_kwargs):
                     todo.append(
                         (
                             _train_job,
@@ -93,7 +115,7 @@ def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None 
                                 budget,
                                 config,
                                 preset.eval_episodes,
-                                preset.env_kwargs,
+                                env_kwargs,
                                 seed == preset.seeds[0],
                                 run_dir,
                             ),
@@ -110,9 +132,14 @@ def bench(
     progress: bool = True,
     algos: list[str] | None = None,
     title: str | None = None,
+    backend: str = "local",
+    address: str | None = None,
+    md: str | Path | None = None,
 ) -> str:
-    """Run `preset` (its trained agents restricted to `algos` if given) into `out` and write the
-    leaderboard of everything stored there; returns its Markdown."""
+    """Run `preset` (its trained agents restricted to `algos` if given) into `out` on `backend`
+    (`workers` local processes or local Ray CPUs; `address`: a Ray cluster) and write the
+    leaderboard of everything stored there (also to `md`, with its plots next to it); returns
+    its Markdown."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out}: is a file, not a results folder")
@@ -123,31 +150,17 @@ def bench(
         if fn is _train_job:
             env_id, algo, seed, budget, config, episodes, env_kwargs, _, run_dir = args
             validate(env_id, algo, seed, budget, run_dir, config, env_kwargs, episodes, 1)
-    bar = progress_bar(progress, len(todo), 0, f"bench {preset.name}", "job")
+    bar = progress_bar(progress, len(todo), 0, f"bench {preset.name} ({backend})", "job")
+
+    def finished(message: str) -> None:
+        if bar is not None:
+            bar.update(1)
+            bar.write(message)
+
     try:
-        if workers == 1:
-            for fn, args in todo:
-                fn(*args)
-                if bar is not None:
-                    bar.update(1)
-        else:
-            ex = pool(workers)
-            try:
-                for future in as_completed([ex.submit(fn, *args) for fn, args in todo]):
-                    message = future.result()
-                    if bar is not None:
-                        bar.update(1)
-                        bar.write(message)
-            except KeyboardInterrupt:  # stop the running jobs: their run folders resume where they were
-                ex.shutdown(wait=False, cancel_futures=True)
-                for child in multiprocessing.active_children():
-                    child.terminate()
-                raise
-            finally:  # a failed job: start nothing more, let the running ones end
-                ex.shutdown(wait=True, cancel_futures=True)
+        run_jobs(todo, backend, workers, address, finished)
     finally:
         if bar is not None:
             bar.close()
-    return write_leaderboard(
-        out, env_ids, title=title or f"pam-envs leaderboard (`pam-envs bench --preset {preset.name}`)"
-    )
+    title = title or f"pam-envs leaderboard (`pam-envs bench --preset {preset.name}`)"
+    return write_leaderboard(out, env_ids, title=title, md=md)

@@ -1,4 +1,4 @@
-"""The `pam-envs` console script: list, train, eval, bench. `pam-envs COMMAND --help` for each.
+"""The `pam-envs` console script: list, train, eval, bench, export. `pam-envs COMMAND --help` for each.
 
 Errors: every expected failure (a bad argument, a bad file, a run folder that cannot be used)
 prints one line ``pam-envs: error: <the argument or file>: <what>`` on stderr and exits with 2;
@@ -111,12 +111,24 @@ def _check_video(path: str) -> None:
         raise ValueError(f"--video {path}: .mp4 needs the imageio-ffmpeg package (or write a .gif)")
 
 
+def _agent_env(agent: str) -> str:
+    """The env id of a run or exported folder `agent` (what `eval` uses when --env is omitted)."""
+    from .runs import read_meta
+
+    path = Path(agent)
+    if agent == "random" or agent.startswith("baseline:") or not path.exists():
+        raise ValueError(f"--env: required with --agent {agent} (only a run or exported folder names its env)")
+    return str(read_meta(path if path.is_dir() else path.parent)["env_id"])
+
+
 def cmd_eval(args) -> None:
     from .agents import load_agent
     from .evaluate import check_workers, eval_seeds, evaluate, make_vec, record_video
     from .runs import atomic_write_json, check_output_file
 
     env_kwargs = _env_kwargs(args.env_kwargs)
+    if args.env is None:
+        args.env = _agent_env(args.agent)
     eval_seeds(args.seed, args.episodes)
     check_workers(args.workers)
     if args.json:
@@ -139,12 +151,21 @@ def cmd_eval(args) -> None:
     print(json.dumps(summary, indent=2))
 
 
+def cmd_export(args) -> None:
+    from .export import export
+
+    out = export(args.run_dir, args.out)
+    print(f"exported {args.run_dir} -> {out} (model card: {out / 'README.md'})")
+
+
 def cmd_bench(args) -> None:
+    from .backends import check_backend
     from .bench import bench
     from .evaluate import available_env_ids, check_env, check_workers
     from .presets import get_preset
-    from .runs import atomic_write_text, check_output_file
+    from .runs import check_output_file
 
+    check_backend(args.backend, args.address)
     preset = get_preset(args.preset)
     env_ids = args.env or available_env_ids()
     known = available_env_ids()
@@ -161,13 +182,22 @@ def cmd_bench(args) -> None:
     if args.md:
         check_output_file("--md", args.md)
     for env_id in env_ids:
-        check_env(env_id, preset.env_kwargs)
+        check_env(env_id, preset.kwargs(env_id))
     title = f"pam-envs leaderboard (`pam-envs {' '.join(args.argv)}`)"
-    text = bench(preset, out, env_ids, workers=workers, progress=not args.quiet, algos=args.train, title=title)
-    if args.md:
-        atomic_write_text(args.md, text + "\n")
+    text = bench(
+        preset,
+        out,
+        env_ids,
+        workers=workers,
+        progress=not args.quiet,
+        algos=args.train,
+        title=title,
+        backend=args.backend,
+        address=args.address,
+        md=args.md,
+    )
     print(text)
-    print(f"\nresults and leaderboard.html in {out}", file=sys.stderr)
+    print(f"\nresults, leaderboard.md, leaderboard.html and their plots in {out}", file=sys.stderr)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -180,8 +210,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", help="envs, their baselines, algorithms")
     p.set_defaults(func=cmd_list)
 
-    def common(p, seed_help):
-        p.add_argument("--env", required=True, help="env id, e.g. PAM/MuscleBench-v1 (see `pam-envs list`)")
+    def common(p, seed_help, env_required=True):
+        p.add_argument(
+            "--env",
+            required=env_required,
+            default=None,
+            help="env id, e.g. PAM/MuscleBench-v1 (see `pam-envs list`)"
+            + ("" if env_required else "; default: the env of a run or exported --agent folder"),
+        )
         p.add_argument("--seed", type=int, default=0, help=seed_help)
         p.add_argument(
             "--env-kwargs",
@@ -208,11 +244,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("eval", help="evaluate an agent on fixed evaluation seeds")
-    common(p, "evaluation seed: episodes use seeds 2**31 + 10000 * SEED + i")
+    common(p, "evaluation seed: episodes use seeds 2**31 + 10000 * SEED + i", env_required=False)
     p.add_argument(
         "--agent",
         required=True,
-        help="random | baseline:NAME | a run folder of `pam-envs train` "
+        help="random | baseline:NAME | a run folder of `pam-envs train` or a folder of `pam-envs export` "
         "(only data is read from it: JSON and weights, never code)",
     )
     p.add_argument("--episodes", type=int, default=10)
@@ -231,10 +267,31 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="ALGO",
         help="train only these of the preset's algorithms (default: all); the others can be added later",
     )
-    p.add_argument("--md", default=None, help="also write the leaderboard Markdown here")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: 2 or the core count)")
+    p.add_argument("--md", default=None, help="also write the leaderboard Markdown here (its plots next to it)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="local processes, or local Ray CPUs (default: 2 or the core count)"
+    )
+    p.add_argument(
+        "--backend",
+        default="local",
+        choices=("local", "ray"),
+        help="local: a pool of --workers processes; ray: one Ray task per job (the ray extra)",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="with --backend ray: an existing Ray cluster (e.g. ray://head:10001 or auto; "
+        "--out on a file system every node shares); default: start a local Ray",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser(
+        "export", help="write a finished run's policy as data (weights, normalization, env spec, model card)"
+    )
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a finished run folder of `pam-envs train` or `bench`")
+    p.add_argument("--out", required=True, help="the export folder (new or empty); `pam-envs eval --agent` reads it")
+    p.set_defaults(func=cmd_export)
     return parser
 
 

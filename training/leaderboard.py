@@ -1,25 +1,39 @@
 """The leaderboard, generated from stored results only (``<out>/<env>/<agent>/seed<k>/eval.json``,
-plus ``curve.csv`` of trained runs): ``leaderboard.md`` (a table per env) and ``leaderboard.html``
-(the same tables with plots: score bars with 95 % CIs, learning curves, a trajectory per env).
+plus ``run.json``, ``curve.csv`` and ``timing.json`` of trained runs):
+
+``leaderboard.md``     a table per env, each followed by links to its plots
+``leaderboard.json``   the same rows as data, each with its env spec (``env.spec.to_json()``),
+                       env kwargs, package versions, seeds, wall times and run folders
+``leaderboard.html``   the tables and the plots (it links the PNG files; nothing embedded)
+``leaderboard-plots/`` PNGs per env: scores with 95 % CIs, learning curves, one trajectory
+                       (observations and actions by name and unit, from the env's layout)
 
 Return column: mean over seeds of each seed's mean evaluation return, ± the 95 % t interval over
-seeds. Metric columns: the env's `info["metrics"]` averaged the same way; the "paper" row shows
-the env class's ``paper_metrics`` (name -> the paper's value) where the env defines it.
+seeds, both to 3 significant figures (the interval at most to the mean's last digit). Metric
+columns: the env's `info["metrics"]` averaged the same way; a dash where a metric does not
+apply (the env reports NaN) or was not measured; the "paper" row shows the env class's
+``paper_metrics`` (name -> the paper's value) where the env defines it. ``n_timesteps`` (rl-zoo3's
+name): env steps trained (GA / CMA-ES: the env steps their generations used); ``wall time``:
+mean over seeds of each training job's wall time (``≥``: a resumed job, whose earlier part
+is not counted).
 """
 
 from __future__ import annotations
 
-import base64
 import html
-import io
 import json
+import math
+import shutil
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
 from .evaluate import mean_ci95
-from .runs import RunDir, atomic_write_text
+from .runs import RunDir, atomic_write_json, atomic_write_text
+
+PLOTS = "plots"  # the plot folder of a Markdown file `X.md` is `X-plots/`
+VERSION_KEYS = ("python", "numpy", "mujoco", "gymnasium", "stable-baselines3", "torch", "pam-envs")
 
 
 def slug(name: str) -> str:
@@ -27,13 +41,20 @@ def slug(name: str) -> str:
 
 
 def load_results(out: Path, env_id: str) -> dict[str, list[dict]]:
-    """agent label -> its eval dicts (one per seed, sorted by seed)."""
+    """agent label -> its eval dicts (one per seed, sorted by seed), each with ``_dir`` (its
+    folder), ``_run`` (run.json of a trained run, else {}) and ``_timing`` (timing.json or {})."""
     groups: dict[str, list[dict]] = defaultdict(list)
     for path in sorted((out / slug(env_id)).glob("*/seed*/eval.json")):
         result = json.loads(path.read_text())
         result["_dir"] = str(path.parent)
+        result["_run"] = _optional_json(path.parent / "run.json")
+        result["_timing"] = _optional_json(path.parent / "timing.json")
         groups[result.get("algo") or result["agent"]].append(result)
     return {k: sorted(v, key=lambda r: r["seed"]) for k, v in groups.items()}
+
+
+def _optional_json(path: Path) -> dict:
+    return json.loads(path.read_text()) if path.exists() else {}
 
 
 def paper_metrics(env_id: str) -> dict:
@@ -43,19 +64,59 @@ def paper_metrics(env_id: str) -> dict:
     return dict(getattr(load_env_creator(gym.registry[env_id].entry_point), "paper_metrics", {}) or {})  # type: ignore[arg-type]
 
 
-def _fmt(x) -> str:
+def _decimals(x: float, figures: int = 3) -> int:
+    """Decimals that show `x` to `figures` significant figures (negative: round to tens, ...),
+    after the rounding (0.99999 -> 1.00, not 1.000)."""
+    if x == 0 or not math.isfinite(x):
+        return 0
+    rounded = float(f"{x:.{figures - 1}e}")
+    return figures - 1 - math.floor(math.log10(abs(rounded)))
+
+
+def _fixed(x: float, decimals: int) -> str:
+    text = f"{round(x, decimals):.{max(decimals, 0)}f}"
+    return "0" if float(text) == 0 and decimals <= 0 else text
+
+
+def fmt(x) -> str:
+    """A number to 3 significant figures (plain digits between 1e-3 and 1e6); NaN: a dash."""
     if isinstance(x, str):
         return x
     x = float(x)
-    return f"{x:.4g}" if abs(x) < 1e5 else f"{x:.3e}"
+    if not math.isfinite(x):
+        return "-" if math.isnan(x) else str(x)
+    if x != 0 and not 1e-3 <= abs(x) < 1e6:
+        return f"{x:.2e}"
+    return _fixed(x, _decimals(x))
 
 
-def _sim_time(seconds: float) -> str:
-    if seconds <= 0:
-        return "-"
+def fmt_ci(mean: float, ci: float) -> str:
+    """``mean ± ci``: the mean to 3 significant figures, the interval to 3 as well but no finer
+    than the mean's last digit (``0.625 ± 0.000``, not ``0.6247 ± 3.6e-08``)."""
+    if not math.isfinite(mean) or not 1e-3 <= abs(mean) < 1e6:
+        return f"{fmt(mean)} ± {fmt(ci)}"
+    decimals = _decimals(mean)
+    if ci == 0:
+        return f"{fmt(mean)} ± 0"
+    return f"{fmt(mean)} ± {_fixed(ci, min(_decimals(ci), decimals))}"
+
+
+def _duration(seconds: float) -> str:
     if seconds < 120:
         return f"{seconds:.0f} s"
     return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
+
+
+def _sim_time(seconds: float) -> str:
+    return "-" if seconds <= 0 else _duration(seconds)
+
+
+def _wall_time(results: list[dict]) -> str:
+    times = [r["_timing"]["wall_time_s"] for r in results if "wall_time_s" in r["_timing"]]
+    if not times:
+        return "-"
+    resumed = any(r["_timing"].get("resumed") for r in results) or len(times) < len(results)
+    return ("≥ " if resumed else "") + _duration(float(np.mean(times)))
 
 
 def _budget(results: list[dict]) -> str:
@@ -66,33 +127,110 @@ def _budget(results: list[dict]) -> str:
     return f"{r['budget']} {unit}"
 
 
+def _n_timesteps(results: list[dict]) -> str:
+    if not results[0].get("algo"):
+        return "-"
+    steps = sorted({int(r.get("train_env_steps", 0)) for r in results})
+    return str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}"
+
+
+def _ranked(groups: dict[str, list[dict]]) -> list[str]:
+    return sorted(groups, key=lambda k: -np.mean([r["mean_return"] for r in groups[k]]))
+
+
+def _metric_mean(results: list[dict], name: str) -> float | None:
+    """Mean over seeds of metric `name` (NaN if any seed's is NaN: it does not apply), None if no
+    seed has it."""
+    values = [r["metrics"][name] for r in results if name in r["metrics"]]
+    return float(np.mean(values)) if values else None
+
+
 def env_table(env_id: str, groups: dict[str, list[dict]]) -> tuple[list[str], list[list[str]]]:
     """Header and rows of one env's table, best mean return first."""
     names = sorted({k for rs in groups.values() for r in rs for k in r["metrics"]})
-    header = ["agent", "budget", "sim. time trained", "return (mean ± 95 % CI)", "seeds"] + names
+    header = ["agent", "budget", "n_timesteps", "wall time", "sim. time trained", "return (mean ± 95 % CI)"]
+    header += ["seeds", "eval_episodes"] + names
     rows = []
-    for label, rs in sorted(groups.items(), key=lambda kv: -np.mean([r["mean_return"] for r in kv[1]])):
+    for label in _ranked(groups):
+        rs = groups[label]
         mean, _, ci = mean_ci95([r["mean_return"] for r in rs])
-        metrics = [
-            _fmt(np.mean([r["metrics"][k] for r in rs if k in r["metrics"]]))
-            if any(k in r["metrics"] for r in rs)
-            else "-"
-            for k in names
-        ]
+        metrics = [_metric_mean(rs, k) for k in names]
+        episodes = sorted({int(r["episodes"]) for r in rs})
         rows.append(
             [
                 label,
                 _budget(rs),
-                _sim_time(np.mean([r.get("train_sim_time", 0.0) for r in rs])),
-                f"{_fmt(mean)} ± {_fmt(ci)}",
+                _n_timesteps(rs),
+                _wall_time(rs),
+                _sim_time(float(np.mean([r.get("train_sim_time", 0.0) for r in rs]))),
+                fmt_ci(mean, ci),
                 str(len(rs)),
+                "/".join(map(str, episodes)),
             ]
-            + metrics
+            + ["-" if m is None else fmt(m) for m in metrics]
         )
     paper = paper_metrics(env_id)
     if paper:
-        rows.append(["paper", "", "", "", ""] + [_fmt(paper[k]) if k in paper else "" for k in names])
+        rows.append(["paper"] + [""] * 7 + [fmt(paper[k]) if k in paper else "" for k in names])
     return header, rows
+
+
+def _env_spec(env_id: str, env_kwargs: dict) -> dict:
+    from .evaluate import make_env
+
+    env = make_env(env_id, env_kwargs)
+    try:
+        return json.loads(env.spec.to_json())  # type: ignore[union-attr]
+    finally:
+        env.close()
+
+
+def _distinct(values: list):
+    """The one value of `values` if they are all equal, else the list of the distinct ones."""
+    out: list = []
+    for v in values:
+        if v not in out:
+            out.append(v)
+    return out[0] if len(out) == 1 else out
+
+
+def _finite_or_none(x: float | None) -> float | None:
+    return None if x is None or not math.isfinite(x) else x
+
+
+def env_records(out: Path, env_id: str, groups: dict[str, list[dict]]) -> list[dict]:
+    """The rows of one env as data (what leaderboard.json holds), best mean return first."""
+    names = sorted({k for rs in groups.values() for r in rs for k in r["metrics"]})
+    specs: dict[str, dict] = {}
+    records = []
+    for label in _ranked(groups):
+        rs = groups[label]
+        mean, _, ci = mean_ci95([r["mean_return"] for r in rs])
+        kwargs = _distinct([r.get("env_kwargs") or {} for r in rs])
+        key = json.dumps(kwargs, sort_keys=True)
+        if key not in specs:
+            specs[key] = _env_spec(env_id, kwargs) if isinstance(kwargs, dict) else {}
+        versions = [r.get("versions") or r["_run"].get("versions") or {} for r in rs]
+        records.append(
+            {
+                "agent": label,
+                "algo": rs[0].get("algo"),
+                "budget": rs[0].get("budget", 0),
+                "n_timesteps": _distinct([int(r.get("train_env_steps", 0)) for r in rs]),
+                "eval_episodes": _distinct([int(r["episodes"]) for r in rs]),
+                "seeds": [r["seed"] for r in rs],
+                "mean_return": mean,
+                "ci95_return": ci,
+                "metrics": {k: _finite_or_none(_metric_mean(rs, k)) for k in names},
+                "wall_time_s": [r["_timing"].get("wall_time_s") for r in rs],
+                "train_sim_time_s": [r.get("train_sim_time", 0.0) for r in rs],
+                "env_kwargs": kwargs,
+                "env_spec": specs[key],
+                "versions": _distinct([{k: v.get(k, "unknown") for k in VERSION_KEYS} for v in versions]),
+                "runs": [str(Path(r["_dir"]).relative_to(out)) for r in rs],
+            }
+        )
+    return records
 
 
 def _markdown_table(header: list[str], rows: list[list[str]]) -> str:
@@ -100,101 +238,192 @@ def _markdown_table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
 
 
-def _png(fig) -> str:
+def _save(fig, path: Path) -> str:
     import matplotlib.pyplot as plt
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, format="png", dpi=80, bbox_inches="tight")
     plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode()
+    return path.name
 
 
-def plots(env_id: str, groups: dict[str, list[dict]]) -> list[str]:
-    """Base64 PNGs: score bars with CIs, learning curves of trained runs, seed-0 trajectories."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+def _score_plot(env_id: str, groups: dict[str, list[dict]], path: Path) -> str:
     import matplotlib.pyplot as plt
 
-    labels = sorted(groups, key=lambda k: -np.mean([r["mean_return"] for r in groups[k]]))
+    labels = _ranked(groups)
     stats = [mean_ci95([r["mean_return"] for r in groups[k]]) for k in labels]
     fig, ax = plt.subplots(figsize=(6, 0.4 * len(labels) + 1))
     ax.barh(labels, [s[0] for s in stats], xerr=[s[2] for s in stats], capsize=3, color="tab:blue")
     ax.invert_yaxis()
     ax.set_xlabel("evaluation return (mean ± 95 % CI over seeds)")
     ax.set_title(env_id)
-    images = [_png(fig)]
+    return _save(fig, path)
 
+
+def _curve_plot(env_id: str, trained: dict[str, list[dict]], path: Path) -> str | None:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for i, (label, rs) in enumerate(sorted(trained.items())):
+        for j, r in enumerate(rs):
+            curve = RunDir(r["_dir"]).read_curve()
+            if not curve:
+                continue
+            key = "best_fitness" if "best_fitness" in curve[0] else "episode_return"
+            x = np.array([row["env_steps"] for row in curve])
+            y = np.array([row[key] for row in curve])
+            if key == "episode_return" and y.size >= 5:
+                y = np.convolve(y, np.ones(5) / 5, mode="same")
+            ax.plot(x, y, ".-" if len(x) < 20 else "-", color=f"C{i}", alpha=0.8, label=label if j == 0 else None)
+    if not ax.get_legend_handles_labels()[0]:
+        plt.close(fig)
+        return None
+    ax.set_xlabel("training env steps")
+    ax.set_ylabel("training return (GA/CMA-ES: best of generation)")
+    ax.set_title(env_id)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+MAX_ENTRIES = 4  # entries of a multi-entry field drawn in a trajectory plot
+_STYLES = ("-", "--", ":", "-.")
+
+
+def _trajectory_agents(groups: dict[str, list[dict]]) -> list[str]:
+    """The agents a trajectory plot shows: the best, the best baseline, random (those with one)."""
+    ranked = [k for k in _ranked(groups) if "trajectory" in groups[k][0]]
+    chosen = ranked[:1] + [k for k in ranked if k.startswith("baseline:")][:1] + [k for k in ranked if k == "random"]
+    return list(dict.fromkeys(chosen))
+
+
+def trajectory_panels(env_id: str, env_kwargs: dict) -> list[tuple[str, str, str, slice]]:
+    """The panels of a trajectory plot: (source "observation" / "action", name, unit, entries),
+    one per field of the env's observation layout, then the actions (normalized, with the action
+    space's bounds)."""
+    from .evaluate import make_env
+
+    env = make_env(env_id, env_kwargs)
+    layout, space = env.unwrapped.layout, env.action_space  # type: ignore[attr-defined]
+    env.close()
+    panels = [("observation", f.name, f.unit, layout[f.name]) for f in layout.fields]
+    bounds = f"{fmt(float(np.min(space.low)))}..{fmt(float(np.max(space.high)))}"  # type: ignore[attr-defined]
+    panels.append(("action", "action", f"normalized {bounds}", slice(0, int(np.prod(space.shape or (1,))))))
+    return panels
+
+
+def _trajectory_plot(env_id: str, groups: dict[str, list[dict]], path: Path) -> str | None:
+    """Seed 0's first evaluation episode: one panel per observation field of the env's layout
+    (name [unit]) and one of the actions."""
+    import matplotlib.pyplot as plt
+
+    agents = _trajectory_agents(groups)
+    if not agents:
+        return None
+    panels = trajectory_panels(env_id, groups[agents[0]][0].get("env_kwargs") or {})
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7, 1.3 * len(panels) + 0.6), sharex=True, squeeze=False)
+    for i, label in enumerate(agents):
+        tr = groups[label][0]["trajectory"]
+        obs = np.asarray(tr["observation"], float)
+        act = np.asarray(tr["action"], float).reshape(len(tr["action"]), -1)
+        t = np.arange(len(obs)) * tr["dt"]
+        for ax, (source, name, unit, part) in zip(axes[:, 0], panels):
+            data, time = (act, t[1:]) if source == "action" else (obs, t)
+            entries = range(part.start, min(part.stop, part.start + MAX_ENTRIES))
+            for j, entry in enumerate(entries):
+                first = label if j == 0 else None
+                ax.plot(time, data[:, entry], _STYLES[j], color=f"C{i}", lw=0.8, label=first)
+            size = part.stop - part.start
+            shown = f" ({MAX_ENTRIES} of {size})" if size > MAX_ENTRIES else ""
+            ax.set_ylabel(f"{name}\n[{unit}]{shown}", fontsize=7)
+    axes[0, 0].legend(fontsize=7, ncol=3)
+    axes[0, 0].set_title(f"{env_id}: first evaluation episode of seed 0 (line styles: entries 0, 1, ...)", fontsize=9)
+    axes[-1, 0].set_xlabel("time (s)")
+    return _save(fig, path)
+
+
+def plots(env_id: str, groups: dict[str, list[dict]], folder: Path) -> list[str]:
+    """Write the env's PNGs into `folder` (scores; learning curves of trained runs; seed 0's
+    trajectories); returns their file names."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    stem = slug(env_id)
+    names: list[str | None] = [_score_plot(env_id, groups, folder / f"{stem}-scores.png")]
     trained = {k: rs for k, rs in groups.items() if rs[0].get("algo")}
-    if trained:
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        for i, (label, rs) in enumerate(sorted(trained.items())):
-            for j, r in enumerate(rs):
-                curve = RunDir(r["_dir"]).read_curve()
-                if not curve:
-                    continue
-                key = "best_fitness" if "best_fitness" in curve[0] else "episode_return"
-                x = np.array([row["env_steps"] for row in curve])
-                y = np.array([row[key] for row in curve])
-                if key == "episode_return" and y.size >= 5:
-                    y = np.convolve(y, np.ones(5) / 5, mode="same")
-                ax.plot(x, y, ".-" if len(x) < 20 else "-", color=f"C{i}", alpha=0.8, label=label if j == 0 else None)
-        ax.set_xlabel("training env steps")
-        ax.set_ylabel("training return (GA/CMA-ES: best of generation)")
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
-        images.append(_png(fig))
-
-    trajs = {k: rs[0]["trajectory"] for k, rs in groups.items() if "trajectory" in rs[0]}
-    if trajs:
-        n_obs = min(4, len(next(iter(trajs.values()))["observation"][0]))
-        fig, axes = plt.subplots(n_obs + 1, 1, figsize=(7, 1.6 * (n_obs + 1)), sharex=True)
-        for i, (label, tr) in enumerate(sorted(trajs.items(), key=lambda kv: (kv[0] != "random", kv[0]))):
-            obs, act = np.array(tr["observation"]), np.array(tr["action"]).reshape(len(tr["action"]), -1)
-            t = np.arange(len(obs)) * tr["dt"]
-            for d in range(n_obs):
-                axes[d].plot(t, obs[:, d], color=f"C{i}", lw=0.8, label=label if d == 0 else None)
-                axes[d].set_ylabel(f"obs[{d}]")
-            axes[-1].plot(t[1:], act[:, 0], color=f"C{i}", lw=0.8, alpha=0.4 if label == "random" else 1.0)
-        axes[-1].set_ylabel("action[0]")
-        axes[-1].set_xlabel("time (s), first evaluation episode of seed 0")
-        axes[0].legend(fontsize=7, ncol=3)
-        images.append(_png(fig))
-    return images
+    names.append(_curve_plot(env_id, trained, folder / f"{stem}-curves.png") if trained else None)
+    names.append(_trajectory_plot(env_id, groups, folder / f"{stem}-trajectory.png"))
+    return [n for n in names if n is not None]
 
 
-def write_leaderboard(out: str | Path, env_ids: list[str], title: str = "pam-envs leaderboard") -> str:
-    """Write ``leaderboard.md`` and ``leaderboard.html`` into `out`; returns the Markdown."""
+def plot_folder(md: Path) -> Path:
+    """Where the plots of the Markdown file `md` go: ``<stem>-plots/`` next to it."""
+    return md.with_name(f"{md.stem}-{PLOTS}")
+
+
+def write_leaderboard(
+    out: str | Path, env_ids: list[str], title: str = "pam-envs leaderboard", md: str | Path | None = None
+) -> str:
+    """Write leaderboard.md, leaderboard.json, leaderboard.html and leaderboard-plots/ into `out`
+    (and, if given, the Markdown to `md` with a copy of its plots next to it); returns the
+    Markdown."""
     out = Path(out)
-    md = [
-        f"# {title}",
-        "",
+    folder = plot_folder(out / "leaderboard.md")
+    intro = (
         "Return: mean over seeds of each seed's mean evaluation return, ± the 95 % t confidence "
-        "interval over seeds; evaluation seeds are disjoint from training seeds. Metrics: the "
-        'env\'s `info["metrics"]` at episode end, averaged the same way; `paper` rows give the '
-        "paper's values. Budget: env steps (RL) or generations (GA, CMA-ES).",
-        "",
-    ]
-    body = [f"<h1>{html.escape(title)}</h1>", f"<p>{html.escape(md[2])}</p>"]
+        "interval over seeds, to 3 significant figures; evaluation seeds are disjoint from training "
+        'seeds. Metrics: the env\'s `info["metrics"]` at episode end, averaged the same way (a dash: '
+        "does not apply or not measured); `paper` rows give the paper's values. Budget: env steps "
+        "(RL) or generations (GA, CMA-ES); `n_timesteps`: env steps trained; wall time: per "
+        "training job, mean over seeds. Env specs and versions of every row: `leaderboard.json`."
+    )
+    lines = [f"# {title}", "", intro, ""]
+    body = [f"<h1>{html.escape(title)}</h1>", f"<p>{html.escape(intro)}</p>"]
+    records: dict[str, list[dict]] = {}
+    written: list[str] = []
     for env_id in env_ids:
         groups = load_results(out, env_id)
         if not groups:
             continue
         header, rows = env_table(env_id, groups)
-        md += [f"## {env_id}", "", _markdown_table(header, rows), ""]
+        records[env_id] = env_records(out, env_id, groups)
+        images = plots(env_id, groups, folder)
+        written += images
+        lines += [f"## {env_id}", "", _markdown_table(header, rows), ""]
+        lines += [" ".join(f"![{name}]({folder.name}/{name})" for name in images), ""]
         cells = "".join(f"<th>{html.escape(h)}</th>" for h in header)
         trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
-        imgs = "".join(f'<img src="data:image/png;base64,{p}">' for p in plots(env_id, groups))
+        imgs = "".join(
+            f'<img src="{html.escape(folder.name)}/{html.escape(n)}" alt="{html.escape(n)}">' for n in images
+        )
         body += [f"<h2>{html.escape(env_id)}</h2>", f"<table><tr>{cells}</tr>{trs}</table>", f"<div>{imgs}</div>"]
-    text = "\n".join(md)
+    _remove_stale(folder, written)
+    text = "\n".join(lines).rstrip() + "\n"
     style = (
         "body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}"
-        "td,th{border:1px solid #ccc;padding:2px 6px;font-size:13px}img{margin:4px}"
+        "td,th{border:1px solid #ccc;padding:2px 6px;font-size:13px;white-space:nowrap}img{margin:4px;max-width:100%}"
     )
     atomic_write_text(out / "leaderboard.md", text)
+    atomic_write_json(out / "leaderboard.json", {"title": title, "envs": records})
     atomic_write_text(
         out / "leaderboard.html",
-        f"<!doctype html><html><head><meta charset='utf-8'><title>"
-        f"{html.escape(title)}</title><style>{style}</style></head><body>{''.join(body)}</body></html>",
+        f"<!doctype html><html><head><meta charset='utf-8'><link rel='icon' href='data:,'><title>"
+        f"{html.escape(title)}</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n",
     )
+    if md is not None:
+        md = Path(md)
+        target = plot_folder(md)
+        if target.resolve() != folder.resolve():
+            target.mkdir(parents=True, exist_ok=True)
+            for name in written:
+                shutil.copyfile(folder / name, target / name)
+            _remove_stale(target, written)
+        atomic_write_text(md, text.replace(f"]({folder.name}/", f"]({target.name}/"))
     return text
+
+
+def _remove_stale(folder: Path, keep: list[str]) -> None:
+    """Delete the PNGs of `folder` that this leaderboard did not write (envs no longer shown)."""
+    if folder.is_dir():
+        for png in folder.glob("*.png"):
+            if png.name not in keep:
+                png.unlink()

@@ -3,6 +3,10 @@
 Every registered env is run with each of its baselines, `random`, and the `train` list below.
 Budgets: env steps for RL, generations for GA / CMA-ES. `overrides` patch the algorithm's config
 (configs/<algo>.yml) for this preset only (e.g. a short PPO rollout for a tiny budget).
+`env_kwargs` go to every env, `per_env_kwargs` (env id -> kwargs) to one env on top of them
+(`Preset.kwargs`): WristOrthosis is benchmarked with `action_mode="pressure"`, the pressure-loop
+interface of Meng2015 Fig. 7 in which its `pressure_error_max_mbar` (the paper's < 25 mbar) is
+measured at all; in the default duty mode that metric does not apply.
 """
 
 from __future__ import annotations
@@ -18,6 +22,15 @@ class Preset:
     train: tuple[tuple[str, int], ...]  # (algo, budget)
     overrides: dict = field(default_factory=dict)  # algo -> config keys
     env_kwargs: dict = field(default_factory=dict)  # gym.make kwargs for every env (default: none)
+    per_env_kwargs: dict = field(default_factory=dict)  # env id -> gym.make kwargs of that env
+
+    def kwargs(self, env_id: str) -> dict:
+        """The gym.make kwargs of `env_id` in this preset."""
+        return self.env_kwargs | self.per_env_kwargs.get(env_id, {})
+
+
+# The leaderboard's protocol per env (both presets).
+LEADERBOARD_ENV_KWARGS = {"PAM/WristOrthosis-v1": {"action_mode": "pressure"}}
 
 
 PRESETS = {
@@ -28,10 +41,15 @@ PRESETS = {
         eval_episodes=1,
         train=(("ppo", 4096),),
         overrides={"ppo": {"n_envs": 16, "n_steps": 256, "checkpoint_every": 4096}},
+        per_env_kwargs=LEADERBOARD_ENV_KWARGS,
     ),
     # The reference results in docs/results/leaderboard.md (hours on 2 cores).
     "full": Preset(
-        "full", seeds=(0, 1, 2), eval_episodes=10, train=(("ga", 18), ("cmaes", 18), ("ppo", 100_000), ("sac", 50_000))
+        "full",
+        seeds=(0, 1, 2),
+        eval_episodes=10,
+        train=(("ga", 18), ("cmaes", 18), ("ppo", 100_000), ("sac", 50_000)),
+        per_env_kwargs=LEADERBOARD_ENV_KWARGS,
     ),
 }
 

@@ -194,6 +194,18 @@ def check_output_file(flag: str, path: str | Path) -> Path:
     return path
 
 
+def check_new_folder(flag: str, path: str | Path) -> Path:
+    """A folder an option will create (`export --out`): absent or empty, creatable. ValueError
+    naming `flag` otherwise."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{flag} {path}: is a file; give a new or empty folder")
+    if path.is_dir() and any(path.iterdir()):
+        raise ValueError(f"{flag} {path}: the folder is not empty; give a new or empty folder")
+    _check_creatable(flag, path.parent if not path.exists() else path)
+    return path
+
+
 def _check_creatable(flag: str, folder: Path) -> None:
     """`folder` exists as a writable folder, or can be created (its first existing ancestor is)."""
     ancestor = folder

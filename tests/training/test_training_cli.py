@@ -1,6 +1,5 @@
 """The `pam-envs` commands, run for real with tiny budgets and short episodes."""
 
-import io
 import json
 import os
 import shutil
@@ -15,30 +14,19 @@ import pytest
 import torch
 import yaml
 
+from pam_envs import ENV_IDS
 from pam_envs.training import rl
 from pam_envs.training.bench import bench, jobs
-from pam_envs.training.cli import main
 from pam_envs.training.evaluate import available_env_ids
+from pam_envs.training.leaderboard import slug
 from pam_envs.training.presets import Preset
 from pam_envs.training.runs import RunDir
 from pam_envs.training.train import load_config
+from tests.training.cli_helpers import cli
 
-BENCH = "PAM/MuscleBench-v1"
+BENCH = next(env_id for env_id in ENV_IDS if env_id.startswith("PAM/MuscleBench-"))
 SHORT = ["max_episode_steps=50"]
 PPO_TINY = {"n_envs": 4, "n_steps": 16, "batch_size": 32, "n_epochs": 2, "checkpoint_every": 128}
-
-
-def cli(*args):
-    """Run `pam-envs` in this process; returns (exit code, stdout, stderr)."""
-    import contextlib
-
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main([str(a) for a in args])
-        except SystemExit as e:
-            code = e.code
-    return code, out.getvalue(), err.getvalue()
 
 
 def write_yaml(path, data):
@@ -54,7 +42,7 @@ def test_console_script_help_lists_every_command():
     exe = Path(sys.executable).with_name("pam-envs")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "pam_envs.training.cli"]
     out = subprocess.run(cmd + ["--help"], capture_output=True, text=True, check=True).stdout
-    for command in ("list", "train", "eval", "bench"):
+    for command in ("list", "train", "eval", "bench", "export"):
         assert command in out
     out = subprocess.run(cmd + ["train", "--help"], capture_output=True, text=True, check=True).stdout
     assert "--budget" in out and "generations" in out
@@ -104,12 +92,29 @@ def test_eval_records_a_video_of_the_first_episode(tmp_path):
      "--config"),
     (["train", "--env", "PAM/Nope-v1", "--algo", "ppo", "--budget", "1", "--out", "x"], "unknown env id"),
     (["bench", "--preset", "huge"], "--preset"),
+    (["bench", "--address", "auto"], "--address auto: only with --backend ray"),
+    (["bench", "--backend", "slurm"], "--backend"),
+    (["export", "/no/such/run", "--out", "x"], "RUN_DIR /no/such/run: does not exist"),
 ])
 def test_bad_input_is_a_clear_error(args, message, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code, _, err = cli(*args)
     assert code == 2 and message in err
     assert not (tmp_path / "x").exists()  # no run folder for a run that cannot start
+
+
+def test_bench_on_ray_without_ray_is_a_one_line_hint(tmp_path, monkeypatch):
+    import importlib.util
+
+    from pam_envs.training import backends
+
+    find_spec = importlib.util.find_spec
+    without_ray = lambda name, *a: None if name == "ray" else find_spec(name, *a)  # noqa: E731
+    monkeypatch.setattr(backends.importlib.util, "find_spec", without_ray)
+    code, _, err = cli("bench", "--backend", "ray", "--out", tmp_path / "x")
+    assert code == 2 and err.count("\n") == 1
+    assert "--backend ray: ray is not installed" in err and "pip install 'pam-envs[ray]'" in err
+    assert not (tmp_path / "x").exists()
 
 
 def test_train_cmaes_writes_a_complete_run_folder_that_eval_reproduces(tmp_path):
@@ -268,14 +273,14 @@ def test_bench_covers_every_agent_and_seed_and_skips_finished_work(tmp_path, mon
     table = text.split(f"## {BENCH}")[1]
     for agent in ("baseline:model_inverse", "random", "cmaes", "ppo"):
         row = next(line for line in table.splitlines() if line.startswith(f"| {agent} |"))
-        assert row.split("|")[5].strip() == "3"  # seeds
+        assert row.split("|")[7].strip() == "3"  # seeds
     header = next(line for line in table.splitlines() if line.startswith("| agent |")).split("|")
     paper = next(line for line in table.splitlines() if line.startswith("| paper |")).split("|")
     assert paper[header.index(" force_rmse_n ")].strip() == "1.25"
     html = (tmp_path / "leaderboard.html").read_text()
     assert html.count("<img") == 3  # scores, learning curves, trajectories
     assert jobs(preset, tmp_path, [BENCH]) == []
-    shutil.rmtree(tmp_path / "PAM_MuscleBench-v1" / "random" / "seed1")
+    shutil.rmtree(tmp_path / slug(BENCH) / "random" / "seed1")
     assert [args[1:3] for _, args in jobs(preset, tmp_path, [BENCH])] == [("random", 1)]
 
 
