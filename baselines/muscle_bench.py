@@ -1,4 +1,4 @@
-"""Baseline of PAM/MuscleBench-v1: the identified model inverted, with force feedback."""
+"""Baseline of PAM/MuscleBench-v2: the muscle's static law inverted, with force feedback."""
 
 from dataclasses import dataclass
 
@@ -16,13 +16,14 @@ class ModelInverseParams(Tunable):
 
 
 class ModelInversePolicy(BatchPolicy):
-    """Pressure from the identified law (Li2025 eq. 12-13) inverted at the measured length, for
-    the reference force corrected by `feedback_gain` times the measured force error; for the
-    regulator / proportional valve modes (pressure commands). Stateless."""
+    """Pressure from the bench muscle's static law (`force_law`, a `make_force_law` kind: the
+    env's own, without its hysteresis) inverted at the measured length, for the reference force
+    corrected by `feedback_gain` times the measured force error; for the regulator / proportional
+    valve modes (pressure commands). Stateless."""
 
-    def __init__(self, params: ModelInverseParams, layout):
+    def __init__(self, params: ModelInverseParams, layout, force_law: str = "tondu"):
         super().__init__(params, layout)
-        self._law = make_force_law("identified")
+        self._law = make_force_law(force_law)
 
     def act(self, obs):
         get = self.layout.get
@@ -38,7 +39,7 @@ def model_inverse(env=None, **params):
     task = task_of(env) if env is not None else MuscleBenchTask()
     if task.valve_kind not in ("regulator", "proportional"):
         raise ValueError("model_inverse needs valve='regulator' or 'proportional' (pressure commands)")
-    return ModelInversePolicy(ModelInverseParams(**params), task.layout)
+    return ModelInversePolicy(ModelInverseParams(**params), task.layout, task.force_law_kind)
 
 
 BASELINES = {"model_inverse": model_inverse}

@@ -11,7 +11,7 @@ __version__ = "0.1.0"
 # id -> (module, robot class prefix, max_episode_steps); `<prefix>Env` is the env of one world,
 # `<prefix>VectorEnv` the batch (gym.make_vec's vector entry point).
 ENV_SPECS = {
-    "PAM/MuscleBench-v1": ("pam_envs.envs.muscle_bench", "MuscleBench", 1000),
+    "PAM/MuscleBench-v2": ("pam_envs.envs.muscle_bench", "MuscleBench", 1000),
     "PAM/CyclicLeg-v1": ("pam_envs.envs.cyclic_leg", "CyclicLeg", 1500),
     "PAM/WristOrthosis-v1": ("pam_envs.envs.wrist_orthosis", "WristOrthosis", 2000),
     "PAM/KneeExo-v1": ("pam_envs.envs.knee_exo", "KneeExo", 1000),

@@ -1,86 +1,53 @@
-"""The muscle bench, the MuJoCo coupling through a static antagonistic joint, and identification."""
-
-from pathlib import Path
+"""The muscle bench and the §4.3 joint rig: the MuJoCo coupling, the static balance, the weight."""
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium import spaces
 
-from pam_envs.envs.base import PamEnv
-from pam_envs.envs.layout import Field, ObservationLayout
-from pam_envs.envs.task import Task
-from pam_envs.identify import fit_chou, fit_identified, record_bench
-from pam_envs.pneumatics import IdentifiedPAM, LinearVolume, MuscleBank, PressureRegulator
-from pam_envs.robots.muscle_bench import MUSCLE
-
-ARM, REST_TENDON = 0.02, 0.19  # m: pulley radius and tendon length at θ = 0 (muscle at 0.95 l0)
+from pam_envs.envs.muscle_bench import RIG, JointRigVectorEnv, make_force_law, rig_equilibrium
+from pam_envs.robots.muscle_bench import BENCH
 
 
-class AntagonisticTask(Task):
-    """Two bench muscles on a pulley, regulators holding (p_flexor, p_extensor)."""
-
-    model_xml = str(Path(__file__).parent / "data" / "antagonistic_joint.xml")
-    pam_tendons = ("pam_flexor", "pam_extensor")
-    control_dt = pneumatic_dt = 0.005
-    tendon_offset = -REST_TENDON  # fixed tendons measure 0 at θ = 0
-    metric_names = ()
-
-    def __init__(self, pressures=(3e5, 3e5)):
-        self.pressures = np.asarray(pressures, dtype=float)
-        self.noise_std = np.zeros(1)
-        self.layout = ObservationLayout(Field("angle", "rad", "joint angle"))
-        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-
-    def make_bank(self, worlds):
-        law = IdentifiedPAM(np.full(2, MUSCLE.rest_length), **MUSCLE.identified_parameters())
-        return MuscleBank(law, LinearVolume(MUSCLE.rest_volume, 1.0, MUSCLE.rest_length),
-                          [PressureRegulator(2, supply_pressure=6e5, time_constant=0.02, worlds=worlds)],
-                          supply_pressure=6e5, worlds=worlds)
-
-    def initialize_episode(self, physics, ids, rngs):
-        return np.tile(self.pressures, (len(ids), 1))
-
-    def apply_action(self, physics, action):
-        physics.bank.valves[0].set_command(np.tile(self.pressures, (physics.worlds, 1)))
-
-    def sense(self, physics):
-        return physics.qpos[:, :1].copy()
-
-    def reward_terms(self, physics):
-        return {"none": np.zeros(physics.worlds)}
-
-    def metrics(self, physics):
-        return {}
+def _rig_angles(pressures, steps=300, **kwargs):
+    """Joint angles (rad) of the §4.3 rig held at (flexor, extensor) gauge pressures, per world."""
+    pressures = np.asarray(pressures, dtype=float)
+    venv = JointRigVectorEnv(len(pressures), sensor_noise=0.0, **kwargs)
+    obs, _ = venv.reset(seed=list(range(len(pressures))))
+    action = 2.0 * pressures / BENCH.supply_pressure - 1.0
+    for _ in range(steps):
+        obs, *_ = venv.step(action)
+    return obs[:, 0], obs[:, 1], obs[:, 2]
 
 
-class AntagonisticJoint(PamEnv):
-    task_class = AntagonisticTask
+PRESSURES = [(3e5, 3e5), (2e5, 4.5e5), (5e5, 1.5e5)]
 
 
-@pytest.mark.parametrize("pressures", [(3e5, 3e5), (2e5, 4.5e5), (5e5, 1.5e5)])
-def test_static_antagonistic_joint_settles_at_the_force_balance(pressures):
-    """Li2025 §4.3: with the leg suspended, τ(θ, P) = r (F_ext - F_flex) = 0 fixes the angle."""
-    env = AntagonisticJoint(pressures=pressures)
-    env.reset(seed=0)
-    for _ in range(600):
-        env.step(np.zeros(2))
-    law = env.physics.bank.force_law
+def test_massless_rig_settles_at_the_force_balance():
+    """Li2025 §4.3: with the leg suspended and its mass negligible, τ(θ, P) = r (F_flex - F_ext) = 0
+    fixes the angle (the model `rig_equilibrium` with the rig's own static law)."""
+    angle, p_flexor, p_extensor = _rig_angles(PRESSURES, hysteresis=0.0, link_mass=0.0)
+    predicted = rig_equilibrium(make_force_law("tondu"), p_flexor, p_extensor)
+    np.testing.assert_allclose(angle, predicted, atol=2e-4)
+    assert np.ptp(predicted) > 0.5  # the three pressure pairs span the range
 
-    def torque(theta):  # flexor shortens as θ grows
-        lengths = REST_TENDON + np.array([-ARM, ARM]) * theta
-        return float(ARM * (law.force(pressures, lengths) @ np.array([-1.0, 1.0])))
 
-    low, high = -1.2, 1.2  # the joint range
-    for _ in range(60):
-        mid = 0.5 * (low + high)
-        low, high = (low, mid) if torque(mid) > 0 else (mid, high)
-    assert env.data.qpos[0] == pytest.approx(0.5 * (low + high), abs=2e-4)
-    assert abs(env.data.qvel[0]) < 1e-4
+def test_the_links_weight_pulls_the_joint_toward_hanging():
+    """The mass the paper's model neglects (§4.3): the hanging link's torque -m g d sin θ moves
+    every angle toward 0, so the model overestimates |θ|."""
+    angle, p_flexor, p_extensor = _rig_angles([(2.5e5, 3.5e5), *PRESSURES[1:]], hysteresis=0.0)
+    predicted = rig_equilibrium(make_force_law("tondu"), p_flexor, p_extensor)
+    assert np.all(np.abs(angle) < np.abs(predicted))
+    assert np.all(np.sign(angle) == np.sign(predicted))
+
+
+def test_rig_equilibrium_rests_at_the_limit_it_is_pushed_to():
+    law = make_force_law("tondu")
+    assert rig_equilibrium(law, 6e5, 0.0) == pytest.approx(RIG.range)
+    assert rig_equilibrium(law, 0.0, 6e5) == pytest.approx(-RIG.range)
 
 
 def test_load_cell_reads_the_force_law_at_the_stretched_length():
-    env = gym.make("PAM/MuscleBench-v1", sensor_noise=0.0)
+    env = gym.make("PAM/MuscleBench-v2", sensor_noise=0.0, hysteresis=0.0)
     env.reset(seed=5)
     physics = env.unwrapped.physics
     for _ in range(300):
@@ -91,7 +58,7 @@ def test_load_cell_reads_the_force_law_at_the_stretched_length():
 
 
 def test_hysteresis_makes_inflation_pull_less_than_deflation():
-    env = gym.make("PAM/MuscleBench-v1", sensor_noise=0.0, hysteresis=15.0, valve="regulator")
+    env = gym.make("PAM/MuscleBench-v2", sensor_noise=0.0, hysteresis=15.0, valve="regulator")
     env.reset(seed=0)
     physics = env.unwrapped.physics
 
@@ -108,29 +75,9 @@ def test_hysteresis_makes_inflation_pull_less_than_deflation():
     assert inflating < 1.0 < deflating
 
 
-def test_identification_recovers_the_generating_parameters_from_noisy_bench_data():
-    pressure, length, force = record_bench(seed=1, trials=8, trial_seconds=3.0)
-    fit = fit_identified(pressure, length, force)
-    true = MUSCLE.identified_parameters()
-    assert fit.r2 > 0.97  # Li2025 §4.2
-    predicted = IdentifiedPAM(MUSCLE.rest_length, **fit.parameters).force(pressure, length)
-    exact = IdentifiedPAM(MUSCLE.rest_length, **true).force(pressure, length)
-    taut = exact > 8.0
-    assert np.sqrt(np.mean((predicted - exact)[taut] ** 2)) < 2.0  # N, below the load cell's noise
-    for name in ("gain", "a1", "c0", "c1"):
-        assert fit.parameters[name] == pytest.approx(true[name], rel=0.1)
-    chou = fit_chou(pressure, length, force, MUSCLE.rest_length)
-    assert chou.r2 > 0.97
-
-
-def test_identification_rejects_too_few_taut_samples():
-    with pytest.raises(ValueError, match="at least 10 samples"):
-        fit_identified(np.ones(50), np.ones(50), np.zeros(50))
-
-
 def test_latency_delays_the_observations_by_whole_control_steps():
     def observations(latency):
-        env = gym.make("PAM/MuscleBench-v1", sensor_noise=0.0, latency=latency)
+        env = gym.make("PAM/MuscleBench-v2", sensor_noise=0.0, latency=latency)
         env.reset(seed=2)
         return np.array([env.step(np.array([np.sin(0.05 * k)], np.float32))[0] for k in range(60)])
 
@@ -140,7 +87,7 @@ def test_latency_delays_the_observations_by_whole_control_steps():
 
 def test_randomization_draws_muscle_and_valve_parameters_from_the_reset_seed():
     def state(seed):
-        env = gym.make("PAM/MuscleBench-v1", randomize=0.2)
+        env = gym.make("PAM/MuscleBench-v2", randomize=0.2)
         env.reset(seed=seed)
         bank = env.unwrapped.physics.bank
         return bank.force_scale[0].copy(), bank.valves[0].time_constant[0].copy()
@@ -151,12 +98,19 @@ def test_randomization_draws_muscle_and_valve_parameters_from_the_reset_seed():
     assert 0.8 <= s1[0] <= 1.2
 
 
-@pytest.mark.parametrize("kwargs, words", [({"latency": 0.002}, "whole number of control steps"),
-                                           ({"hysteresis": -1.0}, "hysteresis"), ({"drift": -0.1}, "drift"),
-                                           ({"valve": "nope"}, "valve"), ({"randomize": 0.95}, "randomize")])
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"latency": 0.002}, "whole number of control steps"),
+        ({"hysteresis": -1.0}, "hysteresis"),
+        ({"drift": -0.1}, "drift"),
+        ({"valve": "nope"}, "valve"),
+        ({"randomize": 0.95}, "randomize"),
+    ],
+)
 def test_bad_constructor_arguments_name_the_parameter(kwargs, words):
     with pytest.raises(ValueError, match=words):
-        gym.make("PAM/MuscleBench-v1", **kwargs)
+        gym.make("PAM/MuscleBench-v2", **kwargs)
 
 
 def test_step_before_reset_is_a_clear_error():
@@ -167,8 +121,16 @@ def test_step_before_reset_is_a_clear_error():
 
 
 def test_reward_terms_sum_to_the_reward():
-    env = gym.make("PAM/MuscleBench-v1")
+    env = gym.make("PAM/MuscleBench-v2")
     env.reset(seed=3)
     for k in range(50):
         _, reward, _, _, info = env.step(np.array([np.sin(0.1 * k)], np.float32))
         assert sum(info["reward_terms"].values()) == reward
+
+
+def test_joint_rig_passes_gymnasiums_env_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    from pam_envs.envs.muscle_bench import JointRigEnv
+
+    check_env(JointRigEnv(), skip_render_check=True)

@@ -1,4 +1,7 @@
-"""PAM/MuscleBench-v1: one muscle on the identification rig of Li2025 §4.2."""
+"""PAM/MuscleBench-v2: one muscle on the identification rig of Li2025 §4.2, and the suspended
+antagonistic joint of Li2025 §4.3 (`JointRigEnv`) on which an identified model is tested."""
+
+from dataclasses import dataclass
 
 import numpy as np
 from gymnasium import spaces
@@ -9,36 +12,61 @@ from pam_envs.envs.task import Task
 from pam_envs.pneumatics.bank import MuscleBank
 from pam_envs.pneumatics.checks import non_negative
 from pam_envs.pneumatics.drift import ParameterDrift
-from pam_envs.pneumatics.force_laws import ChouTondu, IdentifiedPAM, StaticPAM, TabulatedPAM
+from pam_envs.pneumatics.festo_dmsp import FestoDMSP
+from pam_envs.pneumatics.force_laws import ChouTondu, ForceLaw, IdentifiedPAM, StaticPAM, TabulatedPAM
 from pam_envs.pneumatics.hysteresis import MaxwellSlip
 from pam_envs.pneumatics.valves import PressureRegulator, ProportionalValve, PWMValvePair, SwitchingValve
 from pam_envs.pneumatics.volume import LinearVolume
 from pam_envs.robots.muscle_bench import BENCH, MUSCLE
 
-FORCE_LAWS = ("identified", "chou", "static", "table")
+FORCE_LAWS = ("tondu", "identified", "chou", "static", "table", "festo")
 VALVES = ("regulator", "proportional", "pwm", "three_port")
+# The bench muscle's "true" law (v2), one that `pam_envs.identify` does not fit: Chou's law with Tondu
+# and Lopez's end correction k (Chandrapal2011 eq. 7.2; Tondu2012) and Maxwell-slip hysteresis
+# (Chandrapal2011 §7.3.3). assumed: k = 1.25, a moderate end correction (k = 1 is Chou's ideal
+# cylinder); the braid angle then gives the ~30 % maximum contraction of Li2025 §3.1
+END_FACTOR = 1.25
+# N, assumed: loop width 2 % of the muscle's 464 N at 0.6 MPa and rest length, near the 2.7 %
+# (±40 N of 1500 N) WristOrthosis assumes for its DMSP-20
+HYSTERESIS = 10.0
 
 
-def make_force_law(kind: str, muscle=MUSCLE):
-    """The bench muscle under any force law of the core, all fitted to the same muscle: the
-    identified law of Li2025 eq. 12-13 is the reference; Chou's law (Chandrapal2011 eq. 7.2) with the braid
-    angle of its maximum contraction; the static law (Chandrapal2011 eq. 7.4) through its force at rest and
-    its zero at l_min; the table samples the identified law (a measured surface's stand-in)."""
-    l0 = muscle.rest_length
+def make_force_law(kind: str, muscle=MUSCLE, n: int = 1) -> ForceLaw:
+    """The bench muscle under any force law of the core, all but "chou" of the same strength (the
+    identified law's force at the supply pressure and rest length, 464 N), all with its ~30 %
+    contraction:
+    - "tondu" (default, the true law of v2): Chou's law with the end factor `END_FACTOR`, its
+      braid angle from the maximum contraction, its radius from the strength;
+    - "identified": Li2025 eq. 12-13 with the parameters of `muscle.identified_parameters()`;
+    - "chou": Chou's law (Chandrapal2011 eq. 7.2, k = 1), the tube's radius and the braid angle of
+      its maximum contraction (614 N);
+    - "static": Chandrapal2011 eq. 7.4 through the strength and its zero at l_min;
+    - "table": the identified law sampled (a measured surface's stand-in);
+    - "festo": the Festo DMSP/MAS catalogue lines (`FestoDMSP`), nonlinear in pressure: a law
+      outside eq. 12-13's family, with the bench's supply as its maximum pressure.
+    `n` muscles of that law."""
+    l0 = np.full(n, muscle.rest_length)
     identified = IdentifiedPAM(l0, **muscle.identified_parameters())
+    strength = float(identified.force(BENCH.supply_pressure, muscle.rest_length)[0])  # N
+    if kind == "tondu":
+        angle = ChouTondu.braid_angle_for(muscle.max_contraction, END_FACTOR)
+        beta_difference = 3.0 / np.tan(angle) ** 2 - 1.0 / np.sin(angle) ** 2  # at zero contraction
+        radius = np.sqrt(strength / (np.pi * BENCH.supply_pressure * beta_difference))
+        return ChouTondu(l0, radius, angle, END_FACTOR)
     if kind == "identified":
         return identified
     if kind == "chou":
         return ChouTondu(l0, muscle.radius, ChouTondu.braid_angle_for(muscle.max_contraction))
     if kind == "static":
         l_min = l0 * (1.0 - muscle.max_contraction)
-        kp = float(identified.force(BENCH.supply_pressure, l0)[0]) / (BENCH.supply_pressure * (l0 - l_min))
-        return StaticPAM(l0, l_min, kp)
+        return StaticPAM(l0, l_min, strength / (BENCH.supply_pressure * (l0 - l_min)))
     if kind == "table":
         pressures = np.linspace(0.0, BENCH.supply_pressure, 13)
         contractions = np.linspace(-0.05, muscle.max_contraction, 15)
-        forces = identified.force(pressures[:, None], l0 * (1.0 - contractions[None, :]))
+        forces = identified.force(pressures[:, None], muscle.rest_length * (1.0 - contractions[None, :]))
         return TabulatedPAM(pressures, contractions, forces, l0)
+    if kind == "festo":
+        return FestoDMSP(l0, strength, BENCH.supply_pressure, muscle.max_contraction)
     raise ValueError(f"force_law must be one of {FORCE_LAWS}, got {kind!r}")
 
 
@@ -107,7 +135,7 @@ class MuscleBenchTask(Task):
     metric_names = ("force_rmse_n", "force_max_error_n")
 
     def __init__(
-        self, force_law: str = "identified", valve: str = "regulator", hysteresis: float = 0.0, drift: float = 0.0
+        self, force_law: str = "tondu", valve: str = "regulator", hysteresis: float = HYSTERESIS, drift: float = 0.0
     ):
         if valve not in VALVES:
             raise ValueError(f"valve must be one of {VALVES}, got {valve!r}")
@@ -115,8 +143,10 @@ class MuscleBenchTask(Task):
         self.hysteresis_width = float(non_negative("hysteresis (N)", hysteresis))
         self.drift_std = float(non_negative("drift", drift))
         self._max_force = make_force_law(force_law)  # the reference's ceiling, nominal muscle
-        # valve flows and chamber integration at 1 ms; a regulator's exact lag needs no substeps
-        self.pneumatic_dt = self.control_dt if valve == "regulator" and self.hysteresis_width == 0 else 0.001
+        # valve flows and chamber integration at 1 ms; a regulator's exact lag needs no substeps,
+        # nor does the hysteresis (Maxwell slip is rate-independent and the regulator's pressure
+        # monotone within a step, so the slip state at the samples is the same)
+        self.pneumatic_dt = self.control_dt if valve == "regulator" else 0.001
         self.noise_std = np.array([BENCH.pressure_noise, BENCH.length_noise, BENCH.force_noise, 0.0, 0.0, 0.0])
         self.layout = ObservationLayout(
             Field("pressure", "Pa", "chamber gauge pressure", low=0.0),
@@ -262,8 +292,10 @@ class MuscleBenchEnv(PamEnv):
     No termination; `max_episode_steps=1000` (5 s at 200 Hz) from registration.
 
     ## Arguments
-    `force_law` in `FORCE_LAWS` (default "identified", Li2025 eq. 12-13), `valve` in `VALVES`
-    (default "regulator", Chandrapal2011 eq. 7.3), `hysteresis` (N, Maxwell-slip loop width, 0 = off),
+    `force_law` in `FORCE_LAWS` (default "tondu": Chou's law with Tondu's end correction, a law
+    other than the eq. 12-13 that `pam_envs.identify` fits; see `make_force_law`), `valve` in
+    `VALVES` (default "regulator", Chandrapal2011 eq. 7.3), `hysteresis` (N, Maxwell-slip loop
+    width, default `HYSTERESIS` = 10 N, 0 = off),
     `drift` (relative std of a slow drift of the muscle's strength, 0 = off), and the base's
     `sensor_noise`, `latency` (s), `randomize`, `render_mode`.
 
@@ -272,6 +304,12 @@ class MuscleBenchEnv(PamEnv):
     identification fit, R² > 0.97 for every muscle: see `pam_envs.identify`.
 
     ## Version History
+    v2: the muscle is generated by a law other than the one identified (issue 24: the v1 muscle
+    *was* eq. 12-13, so the fit recovered its own law): `force_law="tondu"` (Chou's law with
+    Tondu's end factor 1.25, the same strength and contraction) with a 10 N Maxwell-slip
+    hysteresis by default (`force_law="identified", hysteresis=0` is v1's muscle); new
+    `force_law="festo"`; with the regulator the hysteresis no longer forces 1 ms pneumatic steps
+    (the same slip state at the 5 ms samples).
     v1: the batched core (`mujoco.batch`; `gym.make` is a batch of one world, `gym.make_vec`
     with `vectorization_mode="vector_entry_point"` a batch of N): each world draws its sensor
     noise and drift from child generators of its seed in blocks, so a seed gives another
@@ -286,7 +324,198 @@ class MuscleBenchEnv(PamEnv):
 
 
 class MuscleBenchVectorEnv(PamVectorEnv):
-    """`PAM/MuscleBench-v1` as N worlds stepped together (`gym.make_vec(..., vectorization_mode=
+    """`PAM/MuscleBench-v2` as N worlds stepped together (`gym.make_vec(..., vectorization_mode=
     "vector_entry_point")`); see `MuscleBenchEnv`."""
 
     task_class = MuscleBenchTask
+
+
+# --- Li2025 §4.3: an identified model tested on a suspended antagonistic joint ----------------------
+@dataclass(frozen=True)
+class JointRig:
+    """A suspended joint between two bench muscles (Li2025 §4.3: the knee or ankle of the robot
+    held in the air, a flexor and an extensor PAM). All numbers assumed (the robot's are in the
+    paper's supplement): a pulley, so each muscle's length changes by ∓ r θ; the hanging link is
+    the shank and foot of the biped model (0.35 + 0.20 kg, `robots/biped.py`), the mass the
+    paper's model neglects."""
+
+    arm: float = 0.03  # m, assumed: pulley radius (the moment arm of both muscles)
+    link_mass: float = 0.55  # kg, assumed: shank and foot
+    link_com: float = 0.25  # m, assumed: joint to the link's centre of mass (it hangs down at θ = 0)
+    damping: float = 0.5  # N m s/rad, assumed: bearing and rope friction, near critical for the link
+    # rad: the range over which both muscles stay within 0.75-1.0 of their rest length, the
+    # lengths the bench's identification stretched them to
+    range: float = 0.8
+    # Pa gauge, Li2025 §4.3: the flexor held at 0.15, 0.35 or 0.55 MPa, the extensor raised from
+    # 0.1 to 0.6 MPa by 0.05 MPa every 0.1 s
+    flexor_pressures: tuple = (0.15e6, 0.35e6, 0.55e6)
+    extensor_steps: tuple = (0.1e6, 0.6e6, 0.05e6)  # first, last, increment
+    step_s: float = 0.1  # s, each extensor pressure's duration
+    settle_s: float = 0.5  # s, assumed: the extensor's first pressure held before the staircase
+    encoder_noise: float = 0.002  # rad, assumed (as the biped's encoders)
+
+    @property
+    def mid_length(self) -> float:
+        """m, both muscles' length at θ = 0: the middle of 0.75-1.0 of the rest length."""
+        return 0.875 * MUSCLE.rest_length
+
+    def lengths(self, theta):
+        """(flexor, extensor) lengths (m) at joint angle θ (rad, > 0 flexion), (..., 2)."""
+        theta = np.asarray(theta, dtype=float)[..., None]
+        return self.mid_length + np.array([-self.arm, self.arm]) * theta
+
+    def extensor_staircase(self) -> np.ndarray:
+        """The extensor's pressures (Pa), one per `step_s` (Li2025 §4.3: 0.1 to 0.6 MPa by 0.05)."""
+        first, last, increment = self.extensor_steps
+        return first + increment * np.arange(int(round((last - first) / increment)) + 1)
+
+    @property
+    def seconds(self) -> float:
+        """s, one run: the settling, then the staircase."""
+        return self.settle_s + self.step_s * self.extensor_staircase().size
+
+
+RIG = JointRig()
+
+
+def rig_equilibrium(law: ForceLaw, p_flexor, p_extensor, rig: JointRig = RIG, n_grid: int = 321) -> np.ndarray:
+    """The joint angle (rad) where the muscles' torques cancel, τ = r (F_flex - F_ext) = 0, for gauge
+    pressures (Pa, same shape, the model of Li2025 §4.3 that neglects the link's mass); the
+    stable zero on a grid over the range, linearly interpolated; without one, the limit the
+    joint is pushed to."""
+    p = np.stack(np.broadcast_arrays(np.asarray(p_flexor, float), np.asarray(p_extensor, float)), axis=-1)
+    grid = np.linspace(-rig.range, rig.range, n_grid)
+    lengths = rig.lengths(grid)  # (G, 2)
+    forces = law.force(p[..., None, :], lengths)  # (..., G, 2)
+    torque = rig.arm * (forces[..., 0] - forces[..., 1])  # towards increasing θ
+    stable = (torque[..., :-1] > 0) & (torque[..., 1:] <= 0)
+    i = np.argmax(stable, axis=-1)
+    below = np.take_along_axis(torque, i[..., None], -1)[..., 0]
+    above = np.take_along_axis(torque, i[..., None] + 1, -1)[..., 0]
+    crossing = grid[i] + below * (grid[1] - grid[0]) / (below - np.where(stable.any(-1), above, below - 1.0))
+    pushed = np.where(torque[..., -1] > 0, grid[-1], grid[0])
+    return np.where(stable.any(axis=-1), crossing, pushed)
+
+
+class JointRigTask(Task):
+    """Two bench muscles across a suspended hinge, each on a pressure regulator (see `JointRigEnv`)."""
+
+    pam_tendons = ("pam_flexor", "pam_extensor")
+    control_dt = pneumatic_dt = 1.0 / BENCH.sample_hz
+    camera_name = "side"
+    metric_names = ()
+
+    def __init__(self, force_law: str = "tondu", hysteresis: float = HYSTERESIS, link_mass: float | None = None):
+        self.force_law_kind = force_law
+        make_force_law(force_law)  # a bad name is an error here
+        self.hysteresis_width = float(non_negative("hysteresis (N)", hysteresis))
+        mass = RIG.link_mass if link_mass is None else float(non_negative("link_mass (kg)", link_mass))
+        self.rig = JointRig(link_mass=mass)
+        self.tendon_offset = -self.rig.mid_length  # the fixed tendons measure 0 at θ = 0
+        self.noise_std = np.array([self.rig.encoder_noise, BENCH.pressure_noise, BENCH.pressure_noise])
+        self.layout = ObservationLayout(
+            Field("angle", "rad", "joint angle, > 0 flexion (the flexor shorter)", low=-np.pi, high=np.pi),
+            Field("flexor_pressure", "Pa", "flexor's gauge pressure", low=0.0),
+            Field("extensor_pressure", "Pa", "extensor's gauge pressure", low=0.0),
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+    def build_spec(self):
+        import mujoco
+
+        rig = self.rig
+        mass = max(rig.link_mass, 1e-3)  # a massless link has no inertia: 1 g stands for none
+        gravity = -9.81 if rig.link_mass > 0 else 0.0
+        xml = f"""<mujoco model="joint_rig">
+  <compiler angle="radian"/>
+  <option timestep="0.001" integrator="implicitfast" gravity="0 0 {gravity}"/>
+  <visual><global offwidth="480" offheight="480"/></visual>
+  <worldbody>
+    <light pos="0 -1 1" dir="0 1 -1"/>
+    <camera name="side" pos="0 -1.2 -0.2" xyaxes="1 0 0 0 0 1"/>
+    <geom name="pulley" type="cylinder" size="{rig.arm} 0.01" zaxis="0 1 0" rgba="0.35 0.35 0.4 1"/>
+    <body name="link">
+      <joint name="joint" type="hinge" axis="0 1 0" damping="{rig.damping}" range="{-rig.range} {rig.range}"
+             limited="true"/>
+      <geom type="capsule" fromto="0 0 0 0 0 {-2 * rig.link_com}" size="0.012" mass="{mass}"/>
+    </body>
+  </worldbody>
+  <tendon>
+    <fixed name="pam_flexor"><joint joint="joint" coef="{-rig.arm}"/></fixed>
+    <fixed name="pam_extensor"><joint joint="joint" coef="{rig.arm}"/></fixed>
+  </tendon>
+</mujoco>"""
+        return mujoco.MjSpec.from_string(xml)
+
+    def make_bank(self, worlds):
+        supply = BENCH.supply_pressure
+        return MuscleBank(
+            force_law=make_force_law(self.force_law_kind, n=2),
+            volume=LinearVolume(MUSCLE.rest_volume, 1.0, np.full(2, MUSCLE.rest_length)),
+            valves=[
+                PressureRegulator(2, supply_pressure=supply, time_constant=BENCH.regulator_time_constant, worlds=worlds)
+            ],
+            supply_pressure=supply,
+            dead_volume=BENCH.tube_dead_volume,
+            hysteresis=MaxwellSlip(2, self.hysteresis_width, worlds=worlds) if self.hysteresis_width > 0 else None,
+            worlds=worlds,
+        )
+
+    def bind(self, physics):
+        self._command = np.zeros((physics.worlds, 2))
+
+    def initialize_episode(self, physics, ids, rngs):
+        return np.full((len(ids), 2), self.rig.extensor_steps[0])
+
+    def apply_action(self, physics, action):
+        np.multiply((action + 1.0) / 2.0, BENCH.supply_pressure, out=self._command)
+        physics.bank.valves[0].set_command(self._command)
+
+    def sense(self, physics):
+        return np.column_stack([physics.qpos[:, 0], physics.bank.pressure])
+
+    def reward_terms(self, physics):
+        return {"none": np.zeros(physics.worlds)}
+
+    def metrics(self, physics):
+        return {}
+
+
+class JointRigEnv(PamEnv):
+    """
+    ## Description
+    The test of an identified muscle model in Li2025 §4.3: a suspended joint driven by an
+    antagonistic pair of bench muscles (flexor, extensor) on a pulley (`JointRig`), a link
+    hanging from it (the shank and foot). With its pressures held, the joint rests where the
+    muscles' torques and the link's weight balance; the paper's model (`rig_equilibrium`)
+    predicts the angle from the pressures alone, neglecting the mass. No task: a measuring rig
+    (reward 0); `experiments/muscle_bench.py` runs the paper's protocol on it.
+
+    ## Action Space
+    `Box(-1, 1, (2,))`: the regulators' target gauge pressures (a + 1) / 2 * 0.6 MPa, flexor
+    then extensor.
+
+    ## Observation Space
+    `Box(3,)`: joint angle (rad, > 0 flexion), flexor and extensor gauge pressures (Pa), with
+    sensor noise.
+
+    ## Starting State
+    At rest at θ = 0, both chambers at the staircase's first pressure (0.1 MPa).
+
+    ## Arguments
+    `force_law` (as `MuscleBenchEnv`, default "tondu"), `hysteresis` (N, default 10),
+    `link_mass` (kg, default `RIG.link_mass`; 0: no gravity), and the base's `sensor_noise`,
+    `latency`, `randomize` (the two muscles' strengths drawn apart, as two hand-made muscles
+    differ), `render_mode`.
+
+    ## Version History
+    v0: first release (not registered: `JointRigEnv(...)` / `JointRigVectorEnv(num_envs, ...)`).
+    """
+
+    task_class = JointRigTask
+
+
+class JointRigVectorEnv(PamVectorEnv):
+    """`JointRigEnv` as N worlds stepped together."""
+
+    task_class = JointRigTask

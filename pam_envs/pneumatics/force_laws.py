@@ -7,8 +7,6 @@ stateless and elementwise: pressures and lengths may carry leading axes, e.g. (W
 worlds, against which the (n,) parameters broadcast.
 """
 
-from typing import Any
-
 import numpy as np
 
 from pam_envs.pneumatics.checks import as_array, in_range, positive, world_copy
@@ -95,48 +93,58 @@ class ChouTondu(ForceLaw):
         self.area = np.pi * self.radius**2
         self.beta1 = 3.0 / np.tan(self.braid_angle) ** 2
         self.beta2 = 1.0 / np.sin(self.braid_angle) ** 2
+        # k = 1 skips the multiplications by 1 (exact); otherwise 1 - k ε = (1 - k) + (k / l0) l
+        # and dF/dl = area p (2 β1 k / l0) (1 - k ε), two operations each
+        self._unit = bool(np.all(self.end_factor == 1.0))
+        self._two_beta1 = self.beta1 * 2.0  # exact: (area_p * 2) * beta1 == area_p * (2 beta1) bitwise
+        self._intercept = 1.0 - self.end_factor
+        self._per_length = self.end_factor / self.rest_length
+        self._slope_gain = self._two_beta1 * self._per_length
 
-    _per_muscle = ("rest_length", "end_factor", "area", "beta1", "beta2")
-
-    @property
-    def _unit_end(self) -> bool:
-        return bool(np.all(self.end_factor == 1.0))
+    _per_muscle = (
+        "rest_length",
+        "end_factor",
+        "area",
+        "beta1",
+        "beta2",
+        "_two_beta1",
+        "_intercept",
+        "_per_length",
+        "_slope_gain",
+    )
 
     @property
     def max_contraction(self) -> np.ndarray:
         return (1.0 - np.sqrt(self.beta2 / self.beta1)) / self.end_factor
 
     @staticmethod
-    def braid_angle_for(max_contraction):
-        """Braid angle (rad) of a Chou muscle (k = 1) whose force vanishes at `max_contraction`:
-        β1 (1 - ε_max)² = β2 gives cos α0 = 1 / (√3 (1 - ε_max))."""
-        eps = in_range("max_contraction", max_contraction, 0.0, 1.0 - 1.0 / np.sqrt(3.0), low_open=True, high_open=True)
-        return np.arccos(1.0 / (np.sqrt(3.0) * (1.0 - eps)))
+    def braid_angle_for(max_contraction, end_factor=1.0):
+        """Braid angle (rad) of a muscle with end factor k whose force vanishes at `max_contraction`:
+        β1 (1 - k ε_max)² = β2 gives cos α0 = 1 / (√3 (1 - k ε_max)) (k = 1: Chou's muscle)."""
+        k = float(in_range("end_factor", end_factor, 1.0, 3.0))
+        eps = in_range(
+            "max_contraction", max_contraction, 0.0, (1.0 - 1.0 / np.sqrt(3.0)) / k, low_open=True, high_open=True
+        )
+        return np.arccos(1.0 / (np.sqrt(3.0) * (1.0 - k * eps)))
 
-    def for_worlds(self, worlds: int) -> "ChouTondu":
-        law: Any = super().for_worlds(worlds)
-        # 2 beta1 is exact: (area_p * 2) * beta1 == area_p * (2 beta1) bitwise; k = 1 skips the
-        # multiplications by 1 (exact)
-        law._two_beta1 = law.beta1 * 2.0
-        law._unit = self._unit_end
-        return law
+    def _stretch(self, length):
+        """1 - k ε."""
+        if self._unit:
+            return self._one - self.contraction(length)
+        return self._intercept + self._per_length * length
 
     def _raw_force(self, p_gauge, length):
-        stretch = self._one - self.end_factor * self.contraction(length)
+        stretch = self._stretch(length)
         return self.area * p_gauge * (self.beta1 * (stretch * stretch) - self.beta2)
 
     def _raw(self, p_gauge, length):
-        unit = getattr(self, "_unit", False)
-        if unit:
-            stretch = self._one - self.contraction(length)
-        else:
-            stretch = self._one - self.end_factor * self.contraction(length)
+        stretch = self._stretch(length)
         area_p = self.area * p_gauge
         force = area_p * (self.beta1 * (stretch * stretch) - self.beta2)
-        if unit:
+        if self._unit:
             slope = area_p * self._two_beta1 * stretch / self.rest_length
         else:
-            slope = area_p * 2.0 * self.beta1 * stretch * self.end_factor / self.rest_length
+            slope = area_p * self._slope_gain * stretch
         return force, slope
 
 

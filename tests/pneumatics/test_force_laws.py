@@ -36,6 +36,25 @@ def test_chou_zero_at_max_contraction_and_beyond():
     assert law.force(5e5, L0 * (1 - eps_max + 0.01)) > 0.0
 
 
+@pytest.mark.parametrize("end_factor", [1.0, 1.25, 1.4])
+def test_tondu_end_factor_follows_its_equation_and_braid_angle_for_its_contraction(end_factor):
+    """Tondu's correction: F = π r0² p [β1 (1 - k ε)² - β2]; `braid_angle_for(ε_max, k)` puts
+    the zero of the force at ε_max."""
+    angle = ChouTondu.braid_angle_for(0.3, end_factor)
+    law, p, eps = ChouTondu(L0, R0, angle, end_factor), 4e5, 0.1
+    beta1, beta2 = 3 / np.tan(angle) ** 2, 1 / np.sin(angle) ** 2
+    expected = np.pi * R0**2 * p * (beta1 * (1 - end_factor * eps) ** 2 - beta2)
+    assert law.force(p, L0 * (1 - eps)) == pytest.approx(expected, rel=1e-12)
+    assert law.max_contraction == pytest.approx(0.3, rel=1e-12)
+    assert law.force(p, L0 * 0.7) == pytest.approx(0.0, abs=1e-9)
+    assert law.force(p, L0 * 0.71) > 0.0
+
+
+def test_braid_angle_for_rejects_a_contraction_the_end_factor_cannot_reach():
+    with pytest.raises(ValueError, match="max_contraction"):
+        ChouTondu.braid_angle_for(0.35, 1.25)  # (1 - 1/√3) / 1.25 = 0.338
+
+
 def test_chou_equals_virtual_work_of_braid_volume():
     """Chandrapal2011 eq. 7.1: F δl = -p δV, with V from the braid geometry."""
     law, volume = ChouTondu(L0, R0, ALPHA), BraidVolume(L0, R0, ALPHA)
@@ -93,12 +112,15 @@ def test_pressure_for_force_inverts_the_law(name):
     np.testing.assert_allclose(law.pressure_for_force(law.force(p, length), length, 6e5), p, rtol=1e-6)
 
 
-@pytest.mark.parametrize("kwargs, word", [
-    ({"rest_length": -0.1, "radius": R0, "braid_angle": ALPHA}, "rest_length"),
-    ({"rest_length": L0, "radius": 0.0, "braid_angle": ALPHA}, "radius"),
-    ({"rest_length": L0, "radius": R0, "braid_angle": np.radians(60)}, "braid_angle"),
-    ({"rest_length": np.nan, "radius": R0, "braid_angle": ALPHA}, "rest_length"),
-])
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        ({"rest_length": -0.1, "radius": R0, "braid_angle": ALPHA}, "rest_length"),
+        ({"rest_length": L0, "radius": 0.0, "braid_angle": ALPHA}, "radius"),
+        ({"rest_length": L0, "radius": R0, "braid_angle": np.radians(60)}, "braid_angle"),
+        ({"rest_length": np.nan, "radius": R0, "braid_angle": ALPHA}, "rest_length"),
+    ],
+)
 def test_impossible_parameters_raise_naming_them(kwargs, word):
     with pytest.raises(ValueError, match=word):
         ChouTondu(**kwargs)
@@ -110,9 +132,14 @@ def test_laws_and_volumes_take_a_worlds_axis():
     p_grid, c_grid = np.linspace(0, 6e5, 7), np.linspace(-0.05, 0.4, 10)
     table = ChouTondu(L0, R0, ALPHA).force(p_grid[:, None], L0 * (1 - c_grid[None, :]))
     chou = ChouTondu(rest, R0, ALPHA, end_factor=[1.0, 1.2, 1.1])
-    laws = [chou, IdentifiedPAM(np.full(3, MUSCLE.rest_length), **MUSCLE.identified_parameters()),
-            StaticPAM(rest, 0.15, kp0=2e-4, kp1=1e-10), TabulatedPAM(p_grid, c_grid, table, rest),
-            StraightFiber(0.25, 0.01, 1e-3, 1e6, segments=2, n=3), FestoDMSP(rest)]
+    laws = [
+        chou,
+        IdentifiedPAM(np.full(3, MUSCLE.rest_length), **MUSCLE.identified_parameters()),
+        StaticPAM(rest, 0.15, kp0=2e-4, kp1=1e-10),
+        TabulatedPAM(p_grid, c_grid, table, rest),
+        StraightFiber(0.25, 0.01, 1e-3, 1e6, segments=2, n=3),
+        FestoDMSP(rest),
+    ]
     volumes = [BraidVolume(rest, R0, ALPHA), LinearVolume(30e-6, 2.0, rest), laws[4]]
     rng = np.random.default_rng(2)
     p = rng.uniform(0, 6e5, (4, 3))
