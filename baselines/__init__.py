@@ -9,7 +9,7 @@ import importlib
 from collections.abc import Mapping
 
 _MODULES = {
-    "PAM/MuscleBench-v1": "pam_envs.baselines.muscle_bench",
+    "PAM/MuscleBench-v2": "pam_envs.baselines.muscle_bench",
     "PAM/CyclicLeg-v1": "pam_envs.baselines.cyclic_leg",
     "PAM/WristOrthosis-v1": "pam_envs.baselines.wrist_orthosis",
     "PAM/KneeExo-v1": "pam_envs.baselines.knee_exo",

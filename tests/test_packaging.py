@@ -19,7 +19,7 @@ def run_fresh(code: str) -> str:
 def test_module_prefixed_id_works_without_importing_pam_envs():
     out = run_fresh(
         "import gymnasium\n"
-        "env = gymnasium.make('pam_envs:PAM/MuscleBench-v1'); env.reset(seed=0)\n"
+        "env = gymnasium.make('pam_envs:PAM/MuscleBench-v2'); env.reset(seed=0)\n"
         "print(sorted(k for k in gymnasium.registry if k.startswith('PAM/')))\n")
     assert out.strip() == str(sorted(pam_envs.ENV_IDS))
 
@@ -28,7 +28,7 @@ def test_importing_pam_envs_registers_every_id_and_its_vector_entry_point():
     out = run_fresh(
         "import gymnasium, pam_envs\n"
         "print(all(gymnasium.spec(i).vector_entry_point for i in pam_envs.ENV_IDS))\n"
-        "print('PAM/MuscleBench-v1' in gymnasium.registry)\n")
+        "print('PAM/MuscleBench-v2' in gymnasium.registry)\n")
     assert out.split() == ["True", "True"]
 
 

@@ -13,7 +13,7 @@ import pam_envs
 from pam_envs.baselines import make_baseline
 from pam_envs.sb3 import make_vec_env
 
-BENCH = "PAM/MuscleBench-v1"
+BENCH = "PAM/MuscleBench-v2"
 
 
 def test_record_episode_statistics_counts_same_step_autoresets():

@@ -28,7 +28,7 @@ from pam_envs.training.presets import Preset
 from pam_envs.training.runs import RunDir, sha256
 from pam_envs.training.train import load_config
 
-BENCH = "PAM/MuscleBench-v1"
+BENCH = "PAM/MuscleBench-v2"
 SHORT = ["max_episode_steps=20"]
 PPO_TINY = {"n_envs": 2, "n_steps": 16, "batch_size": 16, "n_epochs": 1, "checkpoint_every": 32}
 
@@ -250,7 +250,7 @@ def test_eval_refuses_an_old_folder_of_pickles_without_loading_them(ppo_run, tmp
         folder = legacy_rl_folder(ppo_run, tmp_path / "-".join(files), marker, files)
         code, _, err = cli(*eval_args(folder))
         one_error_line(code, err, str(folder), files[0], "pickle", "never read", "re-run it into a new folder",
-                       "pam-envs train --env PAM/MuscleBench-v1 --algo ppo --seed 1 --budget 64")
+                       "pam-envs train --env PAM/MuscleBench-v2 --algo ppo --seed 1 --budget 64")
     assert not marker.exists()
 
 
@@ -366,7 +366,7 @@ def test_bench_refuses_a_malicious_run_folder_before_writing(ppo_run, tmp_path, 
                     env_kwargs={"max_episode_steps": 40})
     monkeypatch.setattr("pam_envs.training.presets.PRESETS", {"evil": preset})
     out = tmp_path / "bench"
-    run_dir = out / "PAM_MuscleBench-v1" / "ppo" / "seed0"
+    run_dir = out / "PAM_MuscleBench-v2" / "ppo" / "seed0"
     identity = {"env_id": BENCH, "algo": "ppo", "seed": 0, "budget": 64, "env_kwargs": {"max_episode_steps": 40}}
     RunDir.create(run_dir, identity, load_config("ppo", BENCH) | PPO_TINY)
     for name in ("checkpoint.pkl", "vecnormalize.pkl"):

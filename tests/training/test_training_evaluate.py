@@ -12,7 +12,7 @@ from pam_envs.training.evaluate import (EVAL_SEED_BASE, available_env_ids, eval_
 from pam_envs.training.parametric import Target, default_target, linear_target
 from pam_envs.training.runs import RunDir, atomic_write_json
 
-BENCH = "PAM/MuscleBench-v1"
+BENCH = "PAM/MuscleBench-v2"
 ENV_IDS = available_env_ids()
 SHORT = {"max_episode_steps": 60}  # gym.make's own argument: short episodes keep the suite fast
 
