@@ -1,8 +1,6 @@
 """PAM/MuscleBench-v2: one muscle on the identification rig of Li2025 §4.2, and the suspended
 antagonistic joint of Li2025 §4.3 (`JointRigEnv`) on which an identified model is tested."""
 
-from dataclasses import dataclass
-
 import numpy as np
 from gymnasium import spaces
 
@@ -17,25 +15,17 @@ from pam_envs.pneumatics.force_laws import ChouTondu, ForceLaw, IdentifiedPAM, S
 from pam_envs.pneumatics.hysteresis import MaxwellSlip
 from pam_envs.pneumatics.valves import PressureRegulator, ProportionalValve, PWMValvePair, SwitchingValve
 from pam_envs.pneumatics.volume import LinearVolume
-from pam_envs.robots.muscle_bench import BENCH, MUSCLE
+from pam_envs.robots.muscle_bench import BENCH, MUSCLE, RIG, JointRig
 
 FORCE_LAWS = ("tondu", "identified", "chou", "static", "table", "festo")
 VALVES = ("regulator", "proportional", "pwm", "three_port")
-# The bench muscle's "true" law (v2), one that `pam_envs.identify` does not fit: Chou's law with Tondu
-# and Lopez's end correction k (Chandrapal2011 eq. 7.2; Tondu2012) and Maxwell-slip hysteresis
-# (Chandrapal2011 §7.3.3). assumed: k = 1.25, a moderate end correction (k = 1 is Chou's ideal
-# cylinder); the braid angle then gives the ~30 % maximum contraction of Li2025 §3.1
-END_FACTOR = 1.25
-# N, assumed: loop width 2 % of the muscle's 464 N at 0.6 MPa and rest length, near the 2.7 %
-# (±40 N of 1500 N) WristOrthosis assumes for its DMSP-20
-HYSTERESIS = 10.0
 
 
 def make_force_law(kind: str, muscle=MUSCLE, n: int = 1) -> ForceLaw:
     """The bench muscle under any force law of the core, all but "chou" of the same strength (the
     identified law's force at the supply pressure and rest length, 464 N), all with its ~30 %
     contraction:
-    - "tondu" (default, the true law of v2): Chou's law with the end factor `END_FACTOR`, its
+    - "tondu" (default, the true law of v2): Chou's law with the end factor `muscle.end_factor`, its
       braid angle from the maximum contraction, its radius from the strength;
     - "identified": Li2025 eq. 12-13 with the parameters of `muscle.identified_parameters()`;
     - "chou": Chou's law (Chandrapal2011 eq. 7.2, k = 1), the tube's radius and the braid angle of
@@ -49,10 +39,10 @@ def make_force_law(kind: str, muscle=MUSCLE, n: int = 1) -> ForceLaw:
     identified = IdentifiedPAM(l0, **muscle.identified_parameters())
     strength = float(identified.force(BENCH.supply_pressure, muscle.rest_length)[0])  # N
     if kind == "tondu":
-        angle = ChouTondu.braid_angle_for(muscle.max_contraction, END_FACTOR)
+        angle = ChouTondu.braid_angle_for(muscle.max_contraction, muscle.end_factor)
         beta_difference = 3.0 / np.tan(angle) ** 2 - 1.0 / np.sin(angle) ** 2  # at zero contraction
         radius = np.sqrt(strength / (np.pi * BENCH.supply_pressure * beta_difference))
-        return ChouTondu(l0, radius, angle, END_FACTOR)
+        return ChouTondu(l0, radius, angle, muscle.end_factor)
     if kind == "identified":
         return identified
     if kind == "chou":
@@ -135,7 +125,11 @@ class MuscleBenchTask(Task):
     metric_names = ("force_rmse_n", "force_max_error_n")
 
     def __init__(
-        self, force_law: str = "tondu", valve: str = "regulator", hysteresis: float = HYSTERESIS, drift: float = 0.0
+        self,
+        force_law: str = "tondu",
+        valve: str = "regulator",
+        hysteresis: float = MUSCLE.hysteresis,
+        drift: float = 0.0,
     ):
         if valve not in VALVES:
             raise ValueError(f"valve must be one of {VALVES}, got {valve!r}")
@@ -295,7 +289,7 @@ class MuscleBenchEnv(PamEnv):
     `force_law` in `FORCE_LAWS` (default "tondu": Chou's law with Tondu's end correction, a law
     other than the eq. 12-13 that `pam_envs.identify` fits; see `make_force_law`), `valve` in
     `VALVES` (default "regulator", Chandrapal2011 eq. 7.3), `hysteresis` (N, Maxwell-slip loop
-    width, default `HYSTERESIS` = 10 N, 0 = off),
+    width, default `SiliconePAM.hysteresis` = 10 N, 0 = off),
     `drift` (relative std of a slow drift of the muscle's strength, 0 = off), and the base's
     `sensor_noise`, `latency` (s), `randomize`, `render_mode`.
 
@@ -331,51 +325,6 @@ class MuscleBenchVectorEnv(PamVectorEnv):
 
 
 # --- Li2025 §4.3: an identified model tested on a suspended antagonistic joint ----------------------
-@dataclass(frozen=True)
-class JointRig:
-    """A suspended joint between two bench muscles (Li2025 §4.3: the knee or ankle of the robot
-    held in the air, a flexor and an extensor PAM). All numbers assumed (the robot's are in the
-    paper's supplement): a pulley, so each muscle's length changes by ∓ r θ; the hanging link is
-    the shank and foot of the biped model (0.35 + 0.20 kg, `robots/biped.py`), the mass the
-    paper's model neglects."""
-
-    arm: float = 0.03  # m, assumed: pulley radius (the moment arm of both muscles)
-    link_mass: float = 0.55  # kg, assumed: shank and foot
-    link_com: float = 0.25  # m, assumed: joint to the link's centre of mass (it hangs down at θ = 0)
-    damping: float = 0.5  # N m s/rad, assumed: bearing and rope friction, near critical for the link
-    # rad: the range over which both muscles stay within 0.75-1.0 of their rest length, the
-    # lengths the bench's identification stretched them to
-    range: float = 0.8
-    # Pa gauge, Li2025 §4.3: the flexor held at 0.15, 0.35 or 0.55 MPa, the extensor raised from
-    # 0.1 to 0.6 MPa by 0.05 MPa every 0.1 s
-    flexor_pressures: tuple = (0.15e6, 0.35e6, 0.55e6)
-    extensor_steps: tuple = (0.1e6, 0.6e6, 0.05e6)  # first, last, increment
-    step_s: float = 0.1  # s, each extensor pressure's duration
-    settle_s: float = 0.5  # s, assumed: the extensor's first pressure held before the staircase
-    encoder_noise: float = 0.002  # rad, assumed (as the biped's encoders)
-
-    @property
-    def mid_length(self) -> float:
-        """m, both muscles' length at θ = 0: the middle of 0.75-1.0 of the rest length."""
-        return 0.875 * MUSCLE.rest_length
-
-    def lengths(self, theta):
-        """(flexor, extensor) lengths (m) at joint angle θ (rad, > 0 flexion), (..., 2)."""
-        theta = np.asarray(theta, dtype=float)[..., None]
-        return self.mid_length + np.array([-self.arm, self.arm]) * theta
-
-    def extensor_staircase(self) -> np.ndarray:
-        """The extensor's pressures (Pa), one per `step_s` (Li2025 §4.3: 0.1 to 0.6 MPa by 0.05)."""
-        first, last, increment = self.extensor_steps
-        return first + increment * np.arange(int(round((last - first) / increment)) + 1)
-
-    @property
-    def seconds(self) -> float:
-        """s, one run: the settling, then the staircase."""
-        return self.settle_s + self.step_s * self.extensor_staircase().size
-
-
-RIG = JointRig()
 
 
 def rig_equilibrium(law: ForceLaw, p_flexor, p_extensor, rig: JointRig = RIG, n_grid: int = 321) -> np.ndarray:
@@ -405,7 +354,7 @@ class JointRigTask(Task):
     camera_name = "side"
     metric_names = ()
 
-    def __init__(self, force_law: str = "tondu", hysteresis: float = HYSTERESIS, link_mass: float | None = None):
+    def __init__(self, force_law: str = "tondu", hysteresis: float = MUSCLE.hysteresis, link_mass: float | None = None):
         self.force_law_kind = force_law
         make_force_law(force_law)  # a bad name is an error here
         self.hysteresis_width = float(non_negative("hysteresis (N)", hysteresis))

@@ -16,6 +16,15 @@ class SiliconePAM:
     max_contraction: float = 0.30  # "about 30 %" (Li2025 §3.1)
     passive_stiffness: float = 300.0  # N/m, assumed: the silicone tube's elasticity (f_lp slope)
     passive_slack: float = 0.95  # assumed: the tube is slack below 95 % of its rest length
+    # The bench muscle's "true" law (MuscleBench-v2), one that `pam_envs.identify` does not fit: Chou's
+    # law with Tondu and Lopez's end correction k (as in Chandrapal2011 eq. 7.2) and Maxwell-slip
+    # hysteresis (Chandrapal2011 §7.3.3).
+    # assumed: k = 1.25, a moderate end correction (k = 1 is Chou's ideal cylinder); the braid
+    # angle then gives the ~30 % maximum contraction of Li2025 §3.1
+    end_factor: float = 1.25
+    # N, assumed: loop half-width 2 % of the muscle's 464 N at 0.6 MPa and rest length, near the
+    # 2.7 % (±40 N of 1500 N) WristOrthosis assumes for its DMSP-20
+    hysteresis: float = 10.0
 
     def identified_parameters(self) -> dict:
         """(gain, a0, a1, c0, c1) of Li2025 eq. 12-13 for this muscle, in Pa and m.
@@ -61,3 +70,51 @@ class MuscleBench:
 
 MUSCLE = SiliconePAM()
 BENCH = MuscleBench()
+
+
+# --- Li2025 §4.3: an identified model tested on a suspended antagonistic joint ---
+@dataclass(frozen=True)
+class JointRig:
+    """A suspended joint between two bench muscles (Li2025 §4.3: the knee or ankle of the robot
+    held in the air, a flexor and an extensor PAM). All numbers assumed (the robot's are in the
+    paper's supplement): a pulley, so each muscle's length changes by ∓ r θ; the hanging link is
+    the shank and foot of the biped model (0.35 + 0.20 kg, `robots/biped.py`), the mass the
+    paper's model neglects."""
+
+    arm: float = 0.03  # m, assumed: pulley radius (the moment arm of both muscles)
+    link_mass: float = 0.55  # kg, assumed: shank and foot
+    link_com: float = 0.25  # m, assumed: joint to the link's centre of mass (it hangs down at θ = 0)
+    damping: float = 0.5  # N m s/rad, assumed: bearing and rope friction, near critical for the link
+    # rad: the range over which both muscles stay within 0.75-1.0 of their rest length, the
+    # lengths the bench's identification stretched them to
+    range: float = 0.8
+    # Pa gauge, Li2025 §4.3: the flexor held at 0.15, 0.35 or 0.55 MPa, the extensor raised from
+    # 0.1 to 0.6 MPa by 0.05 MPa every 0.1 s
+    flexor_pressures: tuple = (0.15e6, 0.35e6, 0.55e6)
+    extensor_steps: tuple = (0.1e6, 0.6e6, 0.05e6)  # first, last, increment
+    step_s: float = 0.1  # s, each extensor pressure's duration
+    settle_s: float = 0.5  # s, assumed: the extensor's first pressure held before the staircase
+    encoder_noise: float = 0.002  # rad, assumed (as the biped's encoders)
+
+    @property
+    def mid_length(self) -> float:
+        """m, both muscles' length at θ = 0: the middle of 0.75-1.0 of the rest length."""
+        return 0.875 * MUSCLE.rest_length
+
+    def lengths(self, theta):
+        """(flexor, extensor) lengths (m) at joint angle θ (rad, > 0 flexion), (..., 2)."""
+        theta = np.asarray(theta, dtype=float)[..., None]
+        return self.mid_length + np.array([-self.arm, self.arm]) * theta
+
+    def extensor_staircase(self) -> np.ndarray:
+        """The extensor's pressures (Pa), one per `step_s` (Li2025 §4.3: 0.1 to 0.6 MPa by 0.05)."""
+        first, last, increment = self.extensor_steps
+        return first + increment * np.arange(int(round((last - first) / increment)) + 1)
+
+    @property
+    def seconds(self) -> float:
+        """s, one run: the settling, then the staircase."""
+        return self.settle_s + self.step_s * self.extensor_staircase().size
+
+
+RIG = JointRig()
