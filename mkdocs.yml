@@ -48,6 +48,7 @@ nav:
   - CLI: cli.md
   - Results:
       - Leaderboard: results/leaderboard.md
+      - MuscleBench: results/muscle_bench.md
       - CyclicLeg: results/cyclic_leg.md
       - WristOrthosis: results/wrist_orthosis.md
       - KneeExo: results/knee_exo.md
