@@ -215,7 +215,7 @@ def build_parser() -> argparse.ArgumentParser:
             "--env",
             required=env_required,
             default=None,
-            help="env id, e.g. PAM/MuscleBench-v1 (see `pam-envs list`)"
+            help="env id, e.g. PAM/KneeExo-v1 (see `pam-envs list`)"
             + ("" if env_required else "; default: the env of a run or exported --agent folder"),
         )
         p.add_argument("--seed", type=int, default=0, help=seed_help)

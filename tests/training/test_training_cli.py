@@ -292,3 +292,15 @@ def test_quick_preset_covers_every_registered_env(tmp_path):
         assert f"## {env_id}" in out
         section = out.split(f"## {env_id}")[1].split("## ")[0]
         assert "| random |" in section and "| ppo |" in section
+
+
+def test_bench_refuses_to_mix_results_of_other_env_kwargs(tmp_path):
+    env_id = next(i for i in ENV_IDS if i.startswith("PAM/WristOrthosis-"))
+    old = tmp_path / slug(env_id) / "random" / "seed0" / "eval.json"
+    old.parent.mkdir(parents=True)
+    old.write_text(json.dumps({"env_kwargs": {}}))  # an older protocol: duty mode
+    preset = Preset("t", seeds=(0,), eval_episodes=1, train=(), per_env_kwargs={env_id: {"action_mode": "pressure"}})
+    with pytest.raises(ValueError, match="evaluated with env kwargs {}, the preset gives {'action_mode': 'pressure'}"):
+        jobs(preset, tmp_path, [env_id])
+    old.write_text(json.dumps({"env_kwargs": {"action_mode": "pressure"}}))
+    assert ("random", 0) not in [args[1:3] for _, args in jobs(preset, tmp_path, [env_id])]
