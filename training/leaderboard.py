@@ -260,20 +260,47 @@ def _score_plot(env_id: str, groups: dict[str, list[dict]], path: Path) -> str:
     return _save(fig, path)
 
 
+def seed_band(curves: list[tuple[np.ndarray, np.ndarray]], points: int = 100):
+    """(x, mean, min, max) over seeds of learning curves (x_k, y_k), each interpolated onto a
+    common grid of env steps over the range every curve covers; None if they share no range."""
+    start, stop = max(float(x[0]) for x, _ in curves), min(float(x[-1]) for x, _ in curves)
+    if not stop > start:
+        return None
+    grid = np.linspace(start, stop, points)
+    ys = np.array([np.interp(grid, x, y) for x, y in curves])
+    return grid, ys.mean(axis=0), ys.min(axis=0), ys.max(axis=0)
+
+
+def _learning_curve(result: dict) -> tuple[np.ndarray, np.ndarray] | None:
+    """(env steps, return) of a trained run: GA / CMA-ES's best of each generation, RL's
+    training episodes' returns (a running mean of 5)."""
+    curve = RunDir(result["_dir"]).read_curve()
+    if not curve:
+        return None
+    key = "best_fitness" if "best_fitness" in curve[0] else "episode_return"
+    x = np.array([row["env_steps"] for row in curve])
+    y = np.array([row[key] for row in curve])
+    if key == "episode_return" and y.size >= 5:
+        y = np.convolve(y, np.ones(5) / 5, mode="valid")
+        x = x[2:-2]
+    return x, y
+
+
 def _curve_plot(env_id: str, trained: dict[str, list[dict]], path: Path) -> str | None:
+    """Learning curves against env steps: per algorithm the mean over seeds with the band of
+    their min and max (the seeds' own lines where they share no range)."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for i, (label, rs) in enumerate(sorted(trained.items())):
-        for j, r in enumerate(rs):
-            curve = RunDir(r["_dir"]).read_curve()
-            if not curve:
-                continue
-            key = "best_fitness" if "best_fitness" in curve[0] else "episode_return"
-            x = np.array([row["env_steps"] for row in curve])
-            y = np.array([row[key] for row in curve])
-            if key == "episode_return" and y.size >= 5:
-                y = np.convolve(y, np.ones(5) / 5, mode="same")
+        curves = [c for c in map(_learning_curve, rs) if c is not None]
+        band = seed_band(curves) if len(curves) > 1 else None
+        if band is not None:
+            x, mean, low, high = band
+            ax.fill_between(x, low, high, color=f"C{i}", alpha=0.25, lw=0)
+            ax.plot(x, mean, color=f"C{i}", label=f"{label} (mean, min-max of {len(curves)} seeds)")
+            continue
+        for j, (x, y) in enumerate(curves):
             ax.plot(x, y, ".-" if len(x) < 20 else "-", color=f"C{i}", alpha=0.8, label=label if j == 0 else None)
     if not ax.get_legend_handles_labels()[0]:
         plt.close(fig)

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from pam_envs import ENV_IDS
 from pam_envs.training.bench import bench
 from pam_envs.training.evaluate import make_env
-from pam_envs.training.leaderboard import VERSION_KEYS, env_table, fmt, fmt_ci, trajectory_panels
+from pam_envs.training.leaderboard import VERSION_KEYS, env_table, fmt, fmt_ci, seed_band, trajectory_panels
 from pam_envs.training.presets import PRESETS, Preset
 
 KNEE, WRIST = (next(i for i in ENV_IDS if i.startswith(f"PAM/{name}-")) for name in ("KneeExo", "WristOrthosis"))
@@ -70,6 +70,20 @@ def test_a_metric_that_does_not_apply_is_a_dash_and_trained_rows_show_steps_and_
     assert table["ppo"]["n_timesteps"] == "128" and table["baseline:a"]["n_timesteps"] == "-"
     assert table["ppo"]["wall time"] == "≥ 30 s"  # a resumed job: its earlier part is not counted
     assert table["ppo"]["eval_episodes"] == "2" and table["ppo"]["seeds"] == "2"
+
+
+@given(st.lists(st.tuples(st.integers(0, 50), st.integers(60, 200), st.floats(-5, 5)), min_size=2, max_size=5))
+def test_a_learning_curve_band_holds_every_seed_over_their_common_range(specs):
+    curves = [(np.arange(a, b, 7.0), slope * np.sin(np.arange(a, b, 7.0) / 9.0)) for a, b, slope in specs]
+    x, mean, low, high = seed_band(curves)
+    assert x[0] == max(c[0][0] for c in curves) and x[-1] == min(c[0][-1] for c in curves)
+    for cx, cy in curves:
+        y = np.interp(x, cx, cy)
+        assert np.all((low <= y + 1e-12) & (y <= high + 1e-12))
+    assert np.all((low <= mean + 1e-12) & (mean <= high + 1e-12))
+    same = seed_band([curves[0], curves[0]])
+    np.testing.assert_array_equal(same[2], same[3])
+    assert seed_band([(np.array([0.0, 1.0]), np.zeros(2)), (np.array([2.0, 3.0]), np.zeros(2))]) is None
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
