@@ -250,6 +250,54 @@ def has_slip_root(q, p_gauge, law, params: biped.BipedParams = biped.PARAMS) -> 
     return bool(low * high < 0.0)
 
 
+def leg_vectors(q, pitch, params: biped.BipedParams = biped.PARAMS) -> np.ndarray:
+    """Each leg's hip-to-toe vector (m, x forward, y down in the world's sagittal plane), (2, 2),
+    left then right, from one observation's joint offsets `q` (6,) and body `pitch` (rad, > 0 nose
+    down): eq. 1's toe in the body's frame turned by the pitch."""
+    theta = biped.paper_angles(np.asarray(q, dtype=float).reshape(2, 3), params)
+    toe = biped.foot_position(*theta, params)
+    c, s = np.cos(pitch), np.sin(pitch)
+    return np.stack([toe[:, 0] * c - toe[:, 1] * s, toe[:, 0] * s + toe[:, 1] * c], axis=-1)
+
+
+class GaitGeometry:
+    """Per world, the step and the vault of a walk from its observations: at each touchdown the
+    toe-to-toe distance (m, the landing toe ahead of the other) and the angle between the legs'
+    hip-toe lines (deg), and the body's forward velocity (m/s) at mid-stance (the single stance
+    leg's toe passing under the hip). `update` takes one world's observation and switches after
+    release; `medians` each world's medians, leaving out the release's first touchdown."""
+
+    def __init__(self, worlds: int, layout, params: biped.BipedParams = biped.PARAMS):
+        self.layout, self.params = layout, params
+        self.on, self.ahead = np.zeros((worlds, 2), bool), np.zeros((worlds, 2), bool)
+        self.steps, self.angles, self.midstance = ([[] for _ in range(worlds)] for _ in range(3))
+
+    def update(self, world: int, obs, stance) -> None:
+        """World `world`'s observation `obs` with its feet's switches `stance` (2,)."""
+        q, pitch = self.layout.get(obs, "joint_angle"), float(self.layout.get(obs, "pitch"))
+        legs, on = leg_vectors(q, pitch, self.params), np.asarray(stance, dtype=bool)
+        angle = np.degrees(np.arctan2(legs[:, 0], legs[:, 1]))  # from the vertical, + forward
+        for leg in np.flatnonzero(on & ~self.on[world]):
+            self.steps[world].append(float(legs[leg, 0] - legs[1 - leg, 0]))
+            self.angles[world].append(float(angle[leg] - angle[1 - leg]))
+        single = on & ~on[::-1]
+        if np.any(single & self.ahead[world] & (legs[:, 0] <= 0.0)):
+            self.midstance[world].append(float(self.layout.get(obs, "forward_velocity")))
+        self.on[world], self.ahead[world] = on, on & (legs[:, 0] > 0.0)
+
+    def medians(self, world: int) -> dict:
+        """`step_m`, `touchdown_legs_deg` and `midstance_mps` of world `world` (NaN without one)."""
+
+        def median(values):
+            return float(np.median(values)) if len(values) else float("nan")
+
+        return {
+            "step_m": median(self.steps[world][1:]),
+            "touchdown_legs_deg": median(self.angles[world][1:]),
+            "midstance_mps": median(self.midstance[world]),
+        }
+
+
 def last_observation(step, world: int):
     """World `world`'s observation after a `run_episodes` step: its episode's last one if it
     just ended (the step's `obs` then shows the next episode's first)."""

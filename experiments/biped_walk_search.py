@@ -24,7 +24,13 @@ W times the share of Fig. 12's comparisons with `slip_off` (run on the nominal s
 count) only for a candidate whose nominal trials walk `--seconds` in at least N, with a mean gait
 cycle of at least `--gate-cycle` and a mean alternation of at least `--gate-alternation` (their
 shortfalls are also penalized, 10 per s and per unit); the others score their perturbed trials as
-falls at once. The shipped numbers (`biped.PARAMS`) come from generation 1 of a run with
+falls at once. `--gate-step S` and `--gate-midstance V` add the step and the vault to that gate:
+the nominal trials' mean step (toe to toe at touchdown, m) and mean body speed at mid-stance (m/s,
+`experiments.biped_walk.GaitGeometry`) at most S and V, their relative excess penalized 10 per
+unit; with `--cadence-weight 0` the score then leaves the swing and stance durations out, so the
+cadence follows from the step and the speed instead of being scored. `--bound NAME=LOW:HIGH`
+replaces one searched number's range (e.g. `hip_contraction=0.26:0.30`, Li2025 §3.1's ~30 %).
+The shipped numbers (`biped.PARAMS`) come from generation 1 of a run with
 `--seeds 60 61 62 63 64 65 --seconds 10 --walk-weight 1 --gate-cycle 1.0 --fig12-weight 30
 --seed 32 --sigma 0.08` from an earlier flexed-knee walker, chosen among the run's best on seeds
 100-109 (Fig. 12's comparisons) and 0-9 (walking without sensor noise), rounded to 5 digits. It
@@ -46,6 +52,7 @@ import numpy as np
 from experiments.biped_walk import (
     ENV_ID,
     WEIGHT,
+    GaitGeometry,
     fig12_smaller,
     last_observation,
     stance_humps,
@@ -54,6 +61,7 @@ from experiments.biped_walk import (
 )
 from pam_envs.baselines.biped_walk import MODE_ACTION, TABLE3_LATE, SlipParams, slip
 from pam_envs.envs.biped_walk import N_PAM, PID, TABLE1
+from pam_envs.pneumatics.valves import AREA_MHE2
 from pam_envs.robots import biped
 from pam_envs.training.evaluate import make_vec, run_episodes
 
@@ -74,9 +82,13 @@ NAMES = (
     "prop_area_5",
     "theta_k0_deg",
 )
-LOW = np.array([70.0, 0.0035, 0.06, 0.0, 0.009, 0.012, 0.015, 0.012, 3.5e-6, 0.004, 100.0, 0.24, 0.24, 5.0e-6, 150.0])
+# the solenoid from a 2.1 mm^2 MHE2-like valve (`AREA_MHE2`) up; the hip PAMs' contraction up
+# to the braid's 30 % (Li2025 §3.1)
+LOW = np.array(
+    [60.0, 0.0035, 0.06, 0.0, 0.009, 0.012, 0.012, 0.012, AREA_MHE2, 0.004, 100.0, 0.24, 0.24, 5.0e-6, 150.0]
+)
 HIGH = np.array(
-    [92.0, 0.0110, 0.28, 0.016, 0.015, 0.026, 0.034, 0.024, 5.5e-6, 0.030, 400.0, 0.36, 0.36, 1.0e-5, 175.0]
+    [92.0, 0.0110, 0.30, 0.016, 0.015, 0.030, 0.034, 0.024, 5.5e-6, 0.030, 400.0, 0.36, 0.36, 1.0e-5, 175.0]
 )
 FOOT_FROM_KNEE = biped.PARAMS.theta_a0 - biped.PARAMS.theta_k0  # rad: θ_A0 - θ_K0, kept
 
@@ -179,7 +191,8 @@ def run_trials(x, seeds, seconds, count_roots=False, slip_on=1.0, hold_s=HOLD_S,
     points (body weights), eq. 15's angle (deg) per counted stance sample (switch on, vertical
     GRF > 1 N, as the env's statistics) and its time after release (s), and, with `count_roots`,
     the share of the stance samples in which eq. 11 has a root for P_m6 in [0, supply]
-    (`root_share`; about half a trial's time, so counted only when scored)."""
+    (`root_share`; about half a trial's time, so counted only when scored), and the step and the
+    vault (`GaitGeometry`: `step_m`, `touchdown_legs_deg`, `midstance_mps`)."""
     seeds, params = list(seeds), params_of(x)
     venv = make_vec(
         ENV_ID,
@@ -189,7 +202,7 @@ def run_trials(x, seeds, seconds, count_roots=False, slip_on=1.0, hold_s=HOLD_S,
     )
     layout, dt, law = venv.unwrapped.layout, venv.unwrapped.dt, biped.force_law(params)
     policy = slip(venv, lowest_margin=float(x[9]), slip_on=slip_on)
-    n = len(seeds)
+    n, geometry = len(seeds), GaitGeometry(len(seeds), layout, params)
     airborne, released, front, first = np.zeros(n), np.zeros(n), np.zeros(n), np.full(n, 9.0)
     back, on, vertical, roots, angles = ([[] for _ in seeds] for _ in range(5))
 
@@ -204,6 +217,7 @@ def run_trials(x, seeds, seconds, count_roots=False, slip_on=1.0, hold_s=HOLD_S,
                 continue
             released[w] += 1
             airborne[w] += not stance.any()
+            geometry.update(w, last_observation(step, w), stance)
             if first[w] == 9.0 and stance[0]:
                 first[w] = t
             on[w].append(stance)
@@ -226,6 +240,7 @@ def run_trials(x, seeds, seconds, count_roots=False, slip_on=1.0, hold_s=HOLD_S,
             "back_hold_n": float(np.mean(back[w][-20:])),
             "first_front_s": first[w],
             "root_share": float(np.mean(roots[w])) if roots[w] else 0.0,
+            **geometry.medians(w),
             "angles": np.array(angles[w]).reshape(-1, 2),
             "profiles": [
                 p
@@ -250,17 +265,30 @@ def fig12_share(x, nominal, args):
     return float(np.mean(wins))
 
 
-def score(m, seconds, walk_weight):
+def score(m, seconds, walk_weight, cadence_weight=1.0):
     """Larger is better: a start with the front foot in the air and the back one loaded, the front
-    foot landing after a swing, then >= 3 steps, time walking, alternation, no flight, swing and
-    stance near the paper's (Li2025 §6: 0.721, 0.853 s)."""
+    foot landing after a swing, then >= 3 steps, time walking, alternation, no flight, and, times
+    `cadence_weight`, swing and stance near the paper's (Li2025 §6: 0.721, 0.853 s)."""
     s = -3.0 * (m["front_hold_n"] > 1.0) - min(m["front_hold_n"], 100.0) / 25.0 - (m["back_hold_n"] < 20.0)
     s -= 3.0 * (m["first_front_s"] < 0.1)
     if m["steps"] < 3:
         return s + m["steps"] - 10.0 + 0.3 * m["walked_s"]
     s += walk_weight * m["walked_s"] + 3.0 + 0.4 * min(m["walked_s"], seconds) + 2.0 * m["alternating_fraction"]
     s -= 8.0 * m["airborne"]
-    return s - 5.0 * abs(np.log(max(m["swing_s"], 0.02) / 0.721)) - abs(np.log(max(m["stance_s"], 0.02) / 0.853))
+    cadence = 5.0 * abs(np.log(max(m["swing_s"], 0.02) / 0.721)) + abs(np.log(max(m["stance_s"], 0.02) / 0.853))
+    return s - cadence_weight * cadence
+
+
+def gait_excess(trials, step_m, midstance_mps) -> float:
+    """How far the trials' mean step (m, toe to toe at touchdown) and mid-stance speed (m/s)
+    exceed `step_m` and `midstance_mps`, each relative to its bound and summed (0 within both;
+    a gate bound of 0 is off). A trial without a step or a mid-stance counts as within."""
+    excess = 0.0
+    for key, bound in (("step_m", step_m), ("midstance_mps", midstance_mps)):
+        values = [m[key] for m in trials if np.isfinite(m[key])]
+        if bound > 0 and values:
+            excess += max(0.0, float(np.mean(values)) - bound) / bound
+    return excess
 
 
 def m_score(profiles):
@@ -274,6 +302,34 @@ def m_score(profiles):
         - 2.0 * (abs(h["first"] - 1.1) + abs(h["second"] - 1.1))
         - 2.0 * max(0.0, h["touchdown"] - 1.4)
     )
+
+
+# float options of the perturbed trials, the gate and the score: (flag, default, help)
+GATE_OPTIONS = (
+    ("--randomize", 0.0, "the env's PAM and valve spread in the perturbed trials"),
+    ("--latency", 0.0, "the env's sensing delay (s) in the perturbed trials"),
+    ("--gate-cycle", 0.0, "the gate's least mean gait cycle (s)"),
+    ("--gate-alternation", 0.0, "the gate's least mean alternating fraction"),
+    ("--gate-step", 0.0, "the gate's longest mean step, toe to toe at touchdown (m; 0: off)"),
+    ("--gate-midstance", 0.0, "the gate's fastest mean mid-stance speed (m/s; 0: off)"),
+    ("--cadence-weight", 1.0, "weight of the swing and stance durations in the score"),
+)
+
+
+def bounds(texts) -> tuple[np.ndarray, np.ndarray]:
+    """The searched ranges (NAMES order): LOW and HIGH with each `NAME=LOW:HIGH` of `texts`
+    replacing one; a ValueError names a text that is not of that form or gives LOW >= HIGH."""
+    low, high = LOW.copy(), HIGH.copy()
+    for text in texts:
+        name, _, span = text.partition("=")
+        try:
+            a, b = map(float, span.split(":"))
+        except ValueError:
+            a = b = np.nan
+        if name not in NAMES or not a < b:
+            raise ValueError(f"--bound {text!r}: NAME=LOW:HIGH, LOW < HIGH, NAME one of {', '.join(NAMES)}")
+        low[NAMES.index(name)], high[NAMES.index(name)] = a, b
+    return low, high
 
 
 def main():
@@ -308,23 +364,26 @@ def main():
         help="weight of the share of Fig. 12's comparisons with slip_off won on the nominal seeds (0: off)",
     )
     parser.add_argument("--start", help="JSON list in NAMES order (default: the shipped numbers)")
-    parser.add_argument(
-        "--randomize", type=float, default=0.0, help="the env's PAM and valve spread in the perturbed trials"
-    )
-    parser.add_argument(
-        "--latency", type=float, default=0.0, help="the env's sensing delay (s) in the perturbed trials"
-    )
+    for flag, default, text in GATE_OPTIONS:
+        parser.add_argument(flag, type=float, default=default, help=text)
     parser.add_argument(
         "--gate-walks",
         type=int,
         default=0,
         help="nominal trials that must walk --seconds before the perturbed ones count (0: no gate)",
     )
-    parser.add_argument("--gate-cycle", type=float, default=0.0, help="the gate's least mean gait cycle (s)")
     parser.add_argument(
-        "--gate-alternation", type=float, default=0.0, help="the gate's least mean alternating fraction"
+        "--bound",
+        action="append",
+        default=[],
+        metavar="NAME=LOW:HIGH",
+        help="replace one searched number's bounds (NAMES), e.g. hip_contraction=0.26:0.30",
     )
     args = parser.parse_args()
+    try:
+        low, high = bounds(args.bound)
+    except ValueError as error:
+        parser.error(str(error))
     if not args.seeds + args.perturbed_seeds:
         parser.error("--seeds and --perturbed-seeds: give at least one seed")
     if args.gate_walks > len(args.seeds):
@@ -332,7 +391,7 @@ def main():
     perturbed = {"randomize": args.randomize, "latency": args.latency}
     start = np.array(json.loads(Path(args.start).read_text())) if args.start else current()
     es = cma.CMAEvolutionStrategy(
-        list(np.clip((start - LOW) / (HIGH - LOW), 0, 1)),
+        list(np.clip((start - low) / (high - low), 0, 1)),
         args.sigma,
         {"popsize": args.population, "bounds": [0, 1], "seed": args.seed, "verbose": -9},
     )
@@ -340,7 +399,7 @@ def main():
         unit = es.ask()
         losses = []
         for u in unit:
-            x = LOW + np.clip(u, 0, 1) * (HIGH - LOW)
+            x = low + np.clip(u, 0, 1) * (high - low)
             reach = pid_reach(x)
             row = {"generation": generation, **dict(zip(NAMES, map(float, x))), "pid_reach_s": reach}
             if reach > 0.2:  # misses §5.2.3's 200 ms: not a candidate
@@ -351,13 +410,16 @@ def main():
                 walked = sum(m["walked_s"] >= args.seconds - 0.01 for m in trials)
                 cycle = float(np.nanmean([m["gait_cycle_s"] for m in trials])) if trials else np.nan
                 alternation = float(np.mean([m["alternating_fraction"] for m in trials])) if trials else np.nan
-                if walked >= args.gate_walks and not (cycle < args.gate_cycle or alternation < args.gate_alternation):
+                excess = gait_excess(trials, args.gate_step, args.gate_midstance)
+                gaited = not (cycle < args.gate_cycle or alternation < args.gate_alternation or excess > 0)
+                if walked >= args.gate_walks and gaited:
                     if args.perturbed_seeds:
                         trials += run_trials(x, args.perturbed_seeds, args.seconds, count, **perturbed)
                 else:  # the nominal walk is the constraint: the perturbed trials count as falls at once
                     trials += [{**trials[0], "steps": 0, "walked_s": 0.0, "profiles": []} for _ in args.perturbed_seeds]
-                total = float(np.mean([score(m, args.seconds, args.walk_weight) for m in trials]))
+                total = float(np.mean([score(m, args.seconds, args.walk_weight, args.cadence_weight) for m in trials]))
                 total -= 10.0 * (max(0.0, args.gate_cycle - cycle) + max(0.0, args.gate_alternation - alternation))
+                total -= 10.0 * excess
                 shape = m_score([p for m in trials for p in m["profiles"]])
                 walks = all(m["steps"] >= 3 for m in trials) and np.mean([m["walked_s"] for m in trials]) >= 2.0
                 if args.m_shape:
@@ -378,6 +440,8 @@ def main():
                     fig12=fig12,
                     nominal_cycle_s=cycle,
                     nominal_alternation=alternation,
+                    step_m=[round(m["step_m"], 3) for m in trials],
+                    midstance_mps=[round(m["midstance_mps"], 3) for m in trials],
                 )
             print(json.dumps({"loss": round(losses[-1], 3), **row}), flush=True)
         es.tell(unit, losses)

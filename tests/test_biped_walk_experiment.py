@@ -83,3 +83,58 @@ def test_trace_reads_the_fig12_angles_it_counts_and_the_stances_it_completes():
     assert times.min() == 0.0 and times.max() == pytest.approx(0.005 * 29)
     assert len(bw.stances(rows, 0)) == 1 and len(bw.stances(rows, 1)) == 1  # the stance under way left out
     assert bw.walked(rows) == pytest.approx(0.005 * 49)
+
+
+def test_leg_vectors_are_the_models_hip_to_toe_lines_under_a_pitched_body():
+    """eq. 1's toe turned by the body's pitch (> 0 nose down) is the MuJoCo model's toe relative to
+    the hip, for both legs: a nose-down pitch turns the legs backwards."""
+    import mujoco
+
+    m = biped.build_spec().compile()
+    d = mujoco.MjData(m)
+    q = np.radians([-8.0, 25.0, 5.0, 6.0, 10.0, -5.0])  # left, right
+    for pitch in (-0.3, 0.0, 0.25):
+        d.qpos[:] = 0.0
+        d.joint("rooty").qpos = pitch
+        for leg, name in enumerate(biped.LEGS):
+            for j, joint in enumerate(biped.JOINTS):
+                d.joint(f"{joint}_{name}").qpos = q[3 * leg + j]
+        mujoco.mj_kinematics(m, d)
+        vectors = bw.leg_vectors(q, pitch)
+        for leg, name in enumerate(biped.LEGS):
+            toe = d.site_xpos[m.site(f"toe_{name}").id] - d.xpos[m.body(f"thigh_{name}").id]
+            np.testing.assert_allclose(vectors[leg], [toe[0], -toe[2]], atol=1e-9)
+    back = bw.leg_vectors(q, 0.1)[:, 0] - bw.leg_vectors(q, 0.0)[:, 0]
+    assert np.all(back < 0.0)
+
+
+def test_gait_geometry_reads_the_step_the_leg_angle_and_the_midstance_speed():
+    """A constructed walk: the right foot alone on the ground while the body pitches nose down (its
+    toe passes under the hip once), then two touchdowns; the release's first touchdown is left
+    out, the second gives the step and the legs' angle, the crossing the mid-stance speed."""
+    from pam_envs.envs.biped_walk import observation_layout
+
+    layout = observation_layout()
+    geometry = bw.GaitGeometry(1, layout)
+
+    def obs(q, pitch, speed):
+        o = np.zeros(layout.size)
+        o[layout["joint_angle"]], o[layout["pitch"]], o[layout["forward_velocity"]] = q, pitch, speed
+        return o
+
+    apart = np.radians([-10.0, 15.0, 0.0, 10.0, 15.0, 0.0])  # left forward, right back
+    swapped = np.concatenate([apart[3:], apart[:3]])
+    pitches = np.linspace(-0.6, 0.3, 10)
+    crossing = int(np.argmax([bw.leg_vectors(apart, pitch)[1, 0] <= 0.0 for pitch in pitches]))
+    assert 0 < crossing  # the right toe starts ahead of the hip
+    for k, pitch in enumerate(pitches):
+        geometry.update(0, obs(apart, pitch, 0.1 * k), [False, True])
+    geometry.update(0, obs(apart, 0.0, 0.5), [True, True])  # the release's first touchdown
+    geometry.update(0, obs(swapped, 0.0, 0.5), [True, False])
+    geometry.update(0, obs(swapped, 0.0, 0.5), [True, True])  # the right foot lands ahead
+    legs = bw.leg_vectors(swapped, 0.0)
+    angles = np.degrees(np.arctan2(legs[:, 0], legs[:, 1]))
+    result = geometry.medians(0)
+    assert result["step_m"] == pytest.approx(legs[1, 0] - legs[0, 0]) and result["step_m"] > 0.1
+    assert result["touchdown_legs_deg"] == pytest.approx(angles[1] - angles[0])
+    assert result["midstance_mps"] == pytest.approx(0.1 * crossing)
