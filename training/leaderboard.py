@@ -262,7 +262,7 @@ def _score_plot(env_id: str, groups: dict[str, list[dict]], path: Path) -> str:
 
 def seed_band(curves: list[tuple[np.ndarray, np.ndarray]], points: int = 100):
     """(x, mean, min, max) over seeds of learning curves (x_k, y_k), each interpolated onto a
-    common grid of env steps over the range every curve covers; None if they share no range."""
+    common grid (env steps or wall time) over the range every curve covers; None if they share no range."""
     start, stop = max(float(x[0]) for x, _ in curves), min(float(x[-1]) for x, _ in curves)
     if not stop > start:
         return None
@@ -271,10 +271,12 @@ def seed_band(curves: list[tuple[np.ndarray, np.ndarray]], points: int = 100):
     return grid, ys.mean(axis=0), ys.min(axis=0), ys.max(axis=0)
 
 
-def _learning_curve(result: dict) -> tuple[np.ndarray, np.ndarray] | None:
+def _learning_curve(result: dict, wall_time: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
     """(env steps, return) of a trained run: GA / CMA-ES's best of each generation, RL's
-    training episodes' returns (a running mean of 5)."""
-    curve = RunDir(result["_dir"]).read_curve()
+    training episodes' returns (a running mean of 5); with `wall_time`, (wall time in s, return),
+    the env steps mapped through the run's timing.csv (None for runs without one)."""
+    run = RunDir(result["_dir"])
+    curve = run.read_curve()
     if not curve:
         return None
     key = "best_fitness" if "best_fitness" in curve[0] else "episode_return"
@@ -283,32 +285,40 @@ def _learning_curve(result: dict) -> tuple[np.ndarray, np.ndarray] | None:
     if key == "episode_return" and y.size >= 5:
         y = np.convolve(y, np.ones(5) / 5, mode="valid")
         x = x[2:-2]
-    return x, y
+    if not wall_time:
+        return x, y
+    timing = run.read_wall_times()
+    if not timing:
+        return None
+    steps = np.array([0.0] + [row["env_steps"] for row in timing])
+    walls = np.array([0.0] + [row["wall_time_s"] for row in timing])
+    return np.interp(x, steps, walls), y
 
 
 def _curve_plot(env_id: str, trained: dict[str, list[dict]], path: Path) -> str | None:
-    """Learning curves against env steps: per algorithm the mean over seeds with the band of
-    their min and max (the seeds' own lines where they share no range)."""
+    """Learning curves against env steps and against wall time: per algorithm the mean over
+    seeds with the band of their min and max (the seeds' own lines where they share no range)."""
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    for i, (label, rs) in enumerate(sorted(trained.items())):
-        curves = [c for c in map(_learning_curve, rs) if c is not None]
-        band = seed_band(curves) if len(curves) > 1 else None
-        if band is not None:
-            x, mean, low, high = band
-            ax.fill_between(x, low, high, color=f"C{i}", alpha=0.25, lw=0)
-            ax.plot(x, mean, color=f"C{i}", label=f"{label} (mean, min-max of {len(curves)} seeds)")
-            continue
-        for j, (x, y) in enumerate(curves):
-            ax.plot(x, y, ".-" if len(x) < 20 else "-", color=f"C{i}", alpha=0.8, label=label if j == 0 else None)
-    if not ax.get_legend_handles_labels()[0]:
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.5), sharey=True)
+    for ax, wall_time in zip(axes, (False, True)):
+        for i, (label, rs) in enumerate(sorted(trained.items())):
+            curves = [c for c in (_learning_curve(r, wall_time) for r in rs) if c is not None]
+            band = seed_band(curves) if len(curves) > 1 else None
+            if band is not None:
+                x, mean, low, high = band
+                ax.fill_between(x, low, high, color=f"C{i}", alpha=0.25, lw=0)
+                ax.plot(x, mean, color=f"C{i}", label=f"{label} (mean, min-max of {len(curves)} seeds)")
+                continue
+            for j, (x, y) in enumerate(curves):
+                ax.plot(x, y, ".-" if len(x) < 20 else "-", color=f"C{i}", alpha=0.8, label=label if j == 0 else None)
+        ax.set_xlabel("training wall time (s)" if wall_time else "training env steps")
+    if not axes[0].get_legend_handles_labels()[0]:
         plt.close(fig)
         return None
-    ax.set_xlabel("training env steps")
-    ax.set_ylabel("training return (GA/CMA-ES: best of generation)")
-    ax.set_title(env_id)
-    ax.legend(fontsize=8)
+    axes[0].set_ylabel("training return (GA/CMA-ES: best of generation)")
+    fig.suptitle(env_id)
+    axes[0].legend(fontsize=8)
     return _save(fig, path)
 
 

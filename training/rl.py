@@ -39,6 +39,7 @@ from __future__ import annotations
 import io
 import math
 import random
+import time
 from collections import deque
 from pathlib import Path
 
@@ -568,12 +569,16 @@ def run_rl(
         else:
             state = {"chunk": 0, "curve": [], "env_steps": 0}
         bar = progress_bar(progress, sum(plan), sum(plan[: state["chunk"]]), f"{algo} {env_id} seed {seed}", "step")
+        mark = time.perf_counter()
         for k in range(state["chunk"], len(plan)):
             rows: list = []
             model.learn(plan[k], callback=_CurveCallback(rows, dt), reset_num_timesteps=False, tb_log_name=algo.upper())
             state.update(chunk=k + 1, env_steps=int(model.num_timesteps))
             state["curve"] += rows
             _checkpoint(run, model, vecnorm, algo, state, worlds, monitor)
+            now = time.perf_counter()
+            run.record_wall_time(state["env_steps"], now - mark)
+            mark = now
             if bar is not None:
                 bar.update(plan[k])
     finally:

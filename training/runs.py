@@ -12,6 +12,9 @@ A run directory holds:
 ``run.json``          env id, algorithm, seed, budget, env kwargs, config, command, package
                       versions, git revision, start time (written once, checked on resume)
 ``curve.csv``         learning curve: one row per generation / training episode
+``timing.csv``        wall time: env steps and the cumulative wall time (s) at each checkpoint,
+                      summed over resumed sessions (kept apart from the curve, which repeats
+                      bit for bit on any machine)
 ``checkpoint.json``   what a resume needs (see `pam_envs.training.rl` and `.search`); written last
                       after each chunk / generation: the commit point of a checkpoint
 ``checkpoint-K.npz``  RL: arrays of checkpoint K (replay buffer, normalizer, env replay, RNG keys)
@@ -322,16 +325,34 @@ class RunDir:
 
     def write_curve(self, rows: list[dict[str, float]]) -> None:
         """Rewrite ``curve.csv`` with all rows so far (atomically)."""
+        self._write_csv("curve.csv", rows)
+
+    def read_curve(self) -> list[dict[str, float]]:
+        return self._read_csv("curve.csv")
+
+    def record_wall_time(self, env_steps: int, elapsed: float) -> None:
+        """Append to ``timing.csv`` the checkpoint at `env_steps`, `elapsed` s of wall time after
+        the previous one (or the session's start): the cumulative time survives resumes; a
+        session's time after its last checkpoint is not counted."""
+        rows = self.read_wall_times()
+        total = (rows[-1]["wall_time_s"] if rows else 0.0) + float(elapsed)
+        self._write_csv("timing.csv", rows + [{"env_steps": float(env_steps), "wall_time_s": total}])
+
+    def read_wall_times(self) -> list[dict[str, float]]:
+        """Rows of ``timing.csv`` (env_steps, wall_time_s), [] for runs without one."""
+        return self._read_csv("timing.csv")
+
+    def _write_csv(self, name: str, rows: list[dict[str, float]]) -> None:
         if not rows:
             return
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-        atomic_write_text(self.path / "curve.csv", buf.getvalue())
+        atomic_write_text(self.path / name, buf.getvalue())
 
-    def read_curve(self) -> list[dict[str, float]]:
-        path = self.path / "curve.csv"
+    def _read_csv(self, name: str) -> list[dict[str, float]]:
+        path = self.path / name
         if not path.exists():
             return []
         with path.open() as f:

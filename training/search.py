@@ -16,6 +16,7 @@ generation with the same result; nothing read back is unpickled.
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 
@@ -187,6 +188,7 @@ def run_search(
             }
         target, opt = state["target"], state["optimizer"]
         bar = progress_bar(progress, generations, opt.generation, f"{algo} {env_id} seed {seed}", "gen")
+        mark = time.perf_counter()
         while opt.generation < generations:
             g = opt.generation
             seeds = [train_seed(seed, 1 + g * n_ep + e) for e in range(n_ep)]
@@ -211,6 +213,9 @@ def run_search(
             )
             run.write_curve(state["curve"])
             _save_checkpoint(run, algo, state)
+            now = time.perf_counter()
+            run.record_wall_time(state["env_steps"], now - mark)
+            mark = now
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(best=f"{best_f:.3g}")

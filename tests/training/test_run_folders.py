@@ -115,8 +115,8 @@ def eval_args(run):
 def test_the_run_folder_holds_data_only(ppo_run):
     run, _ = ppo_run
     names = {p.name for p in run.iterdir()}
-    assert {"run.json", "curve.csv", "checkpoint.json", "policy.pt", "vecnormalize.json", "model.zip",
-            "eval.json"} <= names
+    assert {"run.json", "curve.csv", "timing.csv", "checkpoint.json", "policy.pt", "vecnormalize.json",
+            "model.zip", "eval.json"} <= names
     assert not any(name.endswith(".pkl") for name in names)
     chunk = json.loads((run / "checkpoint.json").read_text())["chunk"]
     assert {f"checkpoint-{chunk}.npz", f"checkpoint-{chunk}.pt"} <= names

@@ -147,3 +147,12 @@ def test_on_step_sees_each_counted_step_once_and_its_rewards_sum_to_the_returns(
     ended = np.sum([s.done for s in steps], axis=0)
     assert ended.tolist() == [1, 1, 1]  # each world's counted episode ends exactly once
     assert steps[-1].done.any() and not (steps[-1].active & ~steps[-1].done).any()
+
+
+def test_wall_time_accumulates_over_sessions_at_each_checkpoint(tmp_path):
+    run = RunDir(tmp_path)
+    run.record_wall_time(100, 2.5)
+    RunDir(tmp_path).record_wall_time(200, 1.0)  # a resumed session adds to what was recorded
+    assert RunDir(tmp_path).read_wall_times() == [
+        {"env_steps": 100.0, "wall_time_s": 2.5}, {"env_steps": 200.0, "wall_time_s": 3.5}]
+    assert RunDir(tmp_path / "none").read_wall_times() == []
