@@ -104,3 +104,33 @@ def test_vector_env_declares_same_step_autoreset_and_validates_input(env_id):
     for kwargs, word in (({"num_envs": 0}, "num_envs"), ({"num_envs": 2, "nthread": -1}, "nthread")):
         with pytest.raises(ValueError, match=word):
             gym.make_vec(env_id, vectorization_mode="vector_entry_point", **kwargs)
+
+
+def test_running_stats_keeping_a_subset_give_the_full_ones_values():
+    """Each aggregate of a RunningStats that keeps only some equals, bitwise, the one of a
+    RunningStats keeping all, with masked and unmasked adds; an aggregate not kept raises."""
+    from pam_envs.envs.metrics import AGGREGATES, RunningStats
+
+    rng = np.random.default_rng(3)
+    full = RunningStats(4)
+    subsets = [RunningStats(4, keep) for keep in (("rms",), ("mean", "var"), ("max",), ("mean",), ("min", "rms"))]
+    for step in range(50):
+        values, where = rng.normal(size=4), (rng.random(4) < 0.5 if step % 3 == 0 else None)
+        for stats in (full, *subsets):
+            stats.add(values, where=where)
+    reads = {
+        "mean": lambda s: s.mean,
+        "var": lambda s: s.var,
+        "rms": lambda s: s.rms,
+        "max": lambda s: s.max_or(),
+        "min": lambda s: s.min_or(),
+    }
+    for stats in subsets:
+        for name in AGGREGATES:
+            if name in stats.aggregates:
+                np.testing.assert_array_equal(reads[name](stats), reads[name](full), err_msg=name)
+            else:
+                with pytest.raises(ValueError, match=name):
+                    reads[name](stats)
+    with pytest.raises(ValueError, match="var"):
+        RunningStats(2, ("var",))

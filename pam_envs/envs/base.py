@@ -25,9 +25,9 @@ from pam_envs.envs.task import Task
 
 
 def _scalars(info: dict) -> dict:
-    """World 0's entries of a batch info (arrays over worlds) as Python scalars / rows."""
+    """The entries of a one-world batch info (arrays over its world) as Python scalars / rows."""
     return {
-        key: _scalars(value) if isinstance(value, dict) else (value[0].item() if value.ndim == 1 else value[0])
+        key: _scalars(value) if isinstance(value, dict) else (value.item() if value.ndim == 1 else value[0])
         for key, value in info.items()
     }
 
@@ -140,8 +140,8 @@ class PamEnv(gym.Env, EzPickle):
             raise ValueError(f"action must have shape {self.action_space.shape}, got {array.shape}")
         if np.count_nonzero(np.isfinite(array)) != array.size:  # not all finite
             raise ValueError(f"action must be finite (no NaN or inf), got {array}")
-        low, high = self._bounds
-        clipped = np.minimum(np.maximum(array.astype(np.float64).reshape(low.shape), low), high)
+        low, high = self._bounds  # float64: the clipped action is float64 (exact: every real dtype widens)
+        clipped = np.minimum(np.maximum(array.reshape(low.shape), low), high)
         obs, reward, terminated, truncated, info = self.batch.step(clipped, validated=True)
         if self.render_mode == "human":
             self.render()

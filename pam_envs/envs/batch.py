@@ -179,6 +179,7 @@ class PamBatch:
             actions = validate_actions(actions, task.action_space, self.worlds)
         task.apply_action(physics, actions)
         physics.step(self.pneumatic_per_control, self._after_pneumatic_step)
+        task.after_physics(physics)
         obs = task.observation(physics, self.sensors.measure(task.sense(physics)))
         terms = task.reward_terms(physics)
         reward = functools.reduce(np.add, terms.values())

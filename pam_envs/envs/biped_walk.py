@@ -97,7 +97,7 @@ class GaitClock:
         self.last_alternates = np.zeros(w, bool)  # whether the latest touchdown alternates
         self.previous = np.zeros((w, 2), bool)
         self.touchdown, self.liftoff = np.zeros((w, 2)), np.zeros((w, 2))  # s, NaN: none yet
-        self.stance, self.swing, self.cycle, self.double = (RunningStats(w) for _ in range(4))
+        self.stance, self.swing, self.cycle, self.double = (RunningStats(w, ("mean",)) for _ in range(4))
         self.reset(np.arange(w))
 
     def reset(self, ids: np.ndarray) -> None:
@@ -262,7 +262,7 @@ class BipedWalkTask(Task):
         self._substeps = 0
         self._released, self._fell, self._fell_now = np.zeros(w, bool), np.zeros(w, bool), np.zeros(w, bool)
         self._x0, self._air0, self._air_last = np.zeros(w), np.zeros(w), np.zeros(w)
-        self._angles = RunningStats(w)
+        self._angles = RunningStats(w, ("mean", "var", "max"))
         self._gait = GaitClock(w)
         self._info: dict[str, np.ndarray] = {}
 

@@ -220,12 +220,12 @@ class KneeExoTask(Task):
         self._qpos, self._dof = int(knee.qposadr[0]), int(knee.dofadr[0])
         self._steps = np.zeros(w, np.int64)  # control steps since each world's reset
         self._target = np.zeros(w)
-        self._error = RunningStats(w)
+        self._error = RunningStats(w, ("rms",))
         self._last_second = np.zeros((w, int(round(1.0 / self.control_dt))))  # |error| ring, per world
         self._last_head = np.zeros(w, np.int64)
         self._last_count = np.zeros(w, np.int64)
         self._user_clock, self._torque = np.zeros(w), np.zeros(w)
-        self._force_error = RunningStats(w)
+        self._force_error = RunningStats(w, ("rms",))
         self._pam_impulse, self._user_impulse = np.zeros(w), np.zeros(w)
         self._world = np.arange(w)
         self._leg_inertia = robot.knee_inertia("leg", self.params)

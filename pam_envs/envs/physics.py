@@ -30,12 +30,8 @@ import numpy as np
 from pam_envs.pneumatics.bank import MuscleBank
 
 MAX_PAM_FORCE = 1e5  # N, clamp of the actuators' force range (far above any muscle here)
-_INSTABILITY_WARNINGS = np.array(
-    [
-        int(w)
-        for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
-    ]
-)
+# bad qpos, qvel and qacc: consecutive in mjtWarning, so a slice (a view of the live counters)
+_INSTABILITY_WARNINGS = slice(int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQACC) + 1)
 _NUMBER = 1  # column of a warning's count in `Batch.warning` (lastinfo, number)
 
 
@@ -122,7 +118,11 @@ class Physics:
         self.time = self.batch.bind("time")
         self.ten_length = self.batch.bind("ten_length")
         self.actuator_force = self.batch.bind("actuator_force")
+        # live (W, n) views of the PAM tendons' lengths (where consecutive) and actuator forces
+        self._pam_ten_length = self.ten_length[:, self._tendons] if consecutive else None
+        self._pam_actuator_force = self.actuator_force[:, self._actuators]
         self.unstable = np.zeros(self.worlds, bool)
+        self._warning_numbers = self.batch.warning[:, _INSTABILITY_WARNINGS, _NUMBER]  # (W, 3), live
         self._warnings = np.zeros(self.worlds, np.int64)
         self._scratch_model: mujoco.MjModel | None = None  # world_data's copy of a world's model
 
@@ -141,7 +141,7 @@ class Physics:
 
     def pam_force(self) -> np.ndarray:
         """PAM tensions (W, n), N, pulling positive, as MuJoCo applied them at the last substep."""
-        return -self.actuator_force[:, self._actuators]
+        return -self._pam_actuator_force
 
     # --- episodes -------------------------------------------------------------------------------
     def reset(self, ids: np.ndarray) -> None:
@@ -170,12 +170,12 @@ class Physics:
     # --- the step -------------------------------------------------------------------------------
     def step(self, pneumatic_steps: int, after_pneumatic_step: Callable[[], None] | None = None) -> None:
         """Advance every world by `pneumatic_steps` pneumatic steps; flag blow-ups in `unstable`."""
-        bank, dt, offset, tendons = self.bank, self.pneumatic_dt, self._offset, self._tendons
-        ten_length, b0, b1, scratch = self.ten_length, self._b0, self._b1, self._scratch
+        bank, dt, offset = self.bank, self.pneumatic_dt, self._offset
+        b0, b1, scratch, lengths = self._b0, self._b1, self._scratch, self._pam_ten_length
         step, nstep = self.batch.step, self.physics_per_pneumatic
         subtract, multiply = np.subtract, np.multiply
         for k in range(pneumatic_steps):
-            length = ten_length[:, tendons]
+            length = self.ten_length[:, self._tendons] if lengths is None else lengths
             bank.step(dt, subtract(length, offset), k == 0)  # pressures validated once per control step
             stiffness = bank.stiffness
             subtract(multiply(stiffness, length, out=scratch), bank.force, out=b0)
@@ -189,7 +189,7 @@ class Physics:
         self.unstable |= self._warning_count() > self._warnings
 
     def _warning_count(self) -> np.ndarray:
-        return np.add.reduce(self.batch.warning[:, _INSTABILITY_WARNINGS, _NUMBER], axis=1)
+        return np.add.reduce(self._warning_numbers, axis=1)
 
     # --- one world, for rendering and inspection --------------------------------------------------
     def world_model(self, world: int = 0, model: mujoco.MjModel | None = None) -> mujoco.MjModel:

@@ -10,7 +10,7 @@ from pam_envs.assets import path as asset_path
 from pam_envs.envs.base import PamEnv, PamVectorEnv
 from pam_envs.envs.layout import Field, ObservationLayout
 from pam_envs.envs.metrics import RunningStats
-from pam_envs.envs.physics import Physics
+from pam_envs.envs.physics import Physics, whole_ratio
 from pam_envs.envs.task import Task
 from pam_envs.pneumatics.bank import MuscleBank
 from pam_envs.pneumatics.checks import in_range, positive
@@ -233,6 +233,15 @@ class QuadrupedLegTask(Task):
         self._hold = model.equality("hold").id
         self._slider_qpos0 = float(model.qpos0[model.joint("slider").qposadr[0]])
         self._sensordata, self._site_xpos = physics.bind("sensordata"), physics.bind("site_xpos")
+        self._foot_touch, self._leg_joints = self._sensordata[:, self._touch], physics.qpos[:, 1:4]  # live views
+        self._sensed = (  # live views of what `sense` reads (but the pressures), (W, ...)
+            physics.qpos[:, 1:3],
+            physics.qvel[:, 1:3],
+            self._sensordata[:, self._touch, None],
+            physics.qpos[:, :1],
+            physics.qvel[:, :1],
+        )
+        self._speeds = physics.qvel[:, :3]  # slider, hip, knee
         self._eq_active, self._eq_data = physics.bind("eq_active"), physics.expand("eq_data")
         self._steps = np.zeros(w, np.int64)  # control steps since the reset
         self._held = np.zeros(w, bool)
@@ -244,9 +253,18 @@ class QuadrupedLegTask(Task):
         self._stance_peak, self._touchdown = np.zeros(w), np.full(w, np.inf)  # s, time of the first contact
         self._rest, self._terminated = np.zeros(w), np.zeros(w, bool)
         self._bottomed, self._was_bottomed = np.zeros(w, bool), np.zeros(w, bool)
-        self._grf, self._grf_sum, self._grf_index = np.zeros((w, GRF_WINDOW)), np.zeros(w), 0  # the last samples
+        # the foot force at every pneumatic step (N): the last GRF_WINDOW samples of the earlier control
+        # steps (oldest first), then this control step's; its time (s) and the hip, knee and ankle (rad)
+        samples = whole_ratio("control_dt", self.control_dt, PNEUMATIC_DT)
+        self._forces, self._grf_sum = np.zeros((w, GRF_WINDOW + samples)), np.zeros(w)
+        self._times, self._joints, self._sample = np.zeros((w, samples)), np.zeros((w, samples, 3)), 0
+        self._running = np.zeros((w, samples + 1))  # the moving sum before and after each sample
+        self._world = np.arange(w)
+        self._in_stance = False  # every world IMPACT_TIME past its first touchdown (then until a reset)
+        self._at_stop = np.zeros(w, bool)  # hip, knee or ankle on its flexion stop (at the last sample)
         self._airborne, self._counted, self._apex = np.zeros(w, bool), np.zeros(w, bool), np.zeros(w)
-        self._apex_error, self._stiffness_error = RunningStats(w), RunningStats(w)  # m; (N m/rad)² per step
+        self._apex_error = RunningStats(w, ("mean",))  # m
+        self._stiffness_error = RunningStats(w, ("mean",))  # (N m/rad)² per step
         self._k, self._k_star = np.zeros((w, 2)), np.zeros((w, 2))  # N m/rad, the last step's (stiffness task)
 
     # --- measurements, (W, ...) over worlds --------------------------------------------------------
@@ -270,7 +288,7 @@ class QuadrupedLegTask(Task):
 
     def foot_force(self, physics: Physics) -> np.ndarray:
         """(W,) N: normal force of the floor on the foot ball."""
-        return self._sensordata[:, self._touch].copy()
+        return self._foot_touch.copy()
 
     def foot_clearance(self, physics: Physics) -> np.ndarray:
         """(W,) m: height of the foot ball's bottom above the floor."""
@@ -334,6 +352,7 @@ class QuadrupedLegTask(Task):
         held = self.task_kind == "land"
         self._held[ids] = held
         self._holding = bool(self._held.any())
+        self._in_stance = False
         if held:  # the experimenter's hold: the slider pinned where it starts
             self._eq_data[ids, self._hold, 0] = physics.qpos[ids, 0] - self._slider_qpos0
             self._eq_active[ids, self._hold] = 1.0
@@ -354,7 +373,7 @@ class QuadrupedLegTask(Task):
             (self._counted, False),
         ):
             array[ids] = value
-        self._grf[ids] = 0.0
+        self._forces[ids] = 0.0
         self._apex_error.reset(ids)
         self._stiffness_error.reset(ids)
         return pressure
@@ -362,7 +381,6 @@ class QuadrupedLegTask(Task):
     # --- the step ---------------------------------------------------------------------------------
     def apply_action(self, physics, action):
         physics.bank.valves[0].set_command((action + 1.0) / 2.0 * self.leg.max_pressure)
-        self._step_peak[:] = 0.0
         self._was_bottomed[:] = self._bottomed
         if self._holding:
             release = np.flatnonzero(self._held & (self._steps >= self.hold_steps))
@@ -381,40 +399,57 @@ class QuadrupedLegTask(Task):
         physics.forward(ids)
 
     def after_pneumatic_step(self, physics):
-        active = ~self._held if self._holding else True  # nothing lands before the release
-        force, i = self._sensordata[:, self._touch], self._grf_index
-        np.add(self._grf_sum, force - self._grf[:, i], out=self._grf_sum, where=active)
-        np.copyto(self._grf[:, i], force, where=active)
-        self._grf_index = (i + 1) % GRF_WINDOW
-        smoothed = self._grf_sum / GRF_WINDOW
-        np.maximum(self._step_peak, smoothed, out=self._step_peak, where=active)
-        np.maximum(self._peak, smoothed, out=self._peak, where=active)
-        np.maximum(self._peak_raw, force, out=self._peak_raw, where=active)
-        time = physics.time
-        np.copyto(self._touchdown, time, where=self._released((force > 0.0) & np.isinf(self._touchdown)))
-        np.maximum(
-            self._stance_peak,
-            smoothed,
-            out=self._stance_peak,
-            where=self._released(time - self._touchdown >= IMPACT_TIME),
-        )
-        self._bottomed |= self._released((physics.qpos[:, 1:4] >= self.flexion_stops).any(axis=1))
+        """Sample the foot force, the time and the joints; `after_physics` folds them."""
+        k = self._sample
+        self._forces[:, GRF_WINDOW + k] = self._foot_touch
+        self._times[:, k] = physics.time
+        self._joints[:, k] = self._leg_joints
+        self._sample = k + 1
 
-    def _released(self, mask: np.ndarray) -> np.ndarray:
-        """`mask` (W,) restricted to the worlds not held."""
-        return mask & ~self._held if self._holding else mask
+    def after_physics(self, physics):
+        """The control step's samples into the peaks, touchdown and stops, in the worlds released:
+        the 20 ms moving mean is the running sum s_k = s_(k-1) + (f_k - f_(k-window)) sample by
+        sample (a cumulative sum), the peaks the maxima of its samples."""
+        samples, self._sample = self._sample, 0
+        forces, running = self._forces, self._running
+        new = forces[:, GRF_WINDOW:]
+        running[:, 0] = self._grf_sum
+        np.subtract(new, forces[:, :samples], out=running[:, 1:])
+        np.add.accumulate(running, axis=1, out=running)
+        smoothed = running[:, 1:] / GRF_WINDOW
+        peak = np.maximum.reduce(smoothed, axis=1)  # the step's (the running peaks start at 0: max(0, peak) alike)
+        stops = self._joints >= self.flexion_stops  # (W, samples, 3)
+        self._at_stop = np.logical_or.reduce(stops[:, -1], axis=1)  # on a stop now
+        updates = [
+            (self._grf_sum, running[:, -1]),
+            (forces[:, :GRF_WINDOW], forces[:, samples:]),  # the window slides on (numpy copies overlaps)
+            (self._step_peak, np.maximum(peak, 0.0)),
+            (self._peak, np.maximum(self._peak, peak)),
+            (self._peak_raw, np.maximum(self._peak_raw, np.maximum.reduce(new, axis=1))),
+            (self._bottomed, self._bottomed | np.logical_or.reduce(stops, axis=(1, 2))),
+        ]
+        if self._in_stance:  # every world IMPACT_TIME past its first touchdown: every sample counts
+            updates.append((self._stance_peak, np.maximum(self._stance_peak, peak)))
+        else:
+            contact = new > 0.0
+            first = self._times[self._world, np.argmax(contact, axis=1)]  # s, the step's first contact
+            touching = np.logical_or.reduce(contact, axis=1) & np.isinf(self._touchdown)  # the first time
+            touchdown = np.where(touching, first, self._touchdown)
+            past = self._times - touchdown[:, None] >= IMPACT_TIME
+            stance = np.maximum.reduce(np.where(past, smoothed, -np.inf), axis=1)
+            updates += [(self._touchdown, touchdown), (self._stance_peak, np.maximum(self._stance_peak, stance))]
+            self._in_stance = not self._holding and bool(np.logical_and.reduce(past[:, -1]))  # then for good
+        active = ~self._held if self._holding else None  # nothing lands before the release
+        for target, value in updates:
+            if active is None:
+                target[...] = value
+            else:
+                np.copyto(target, value, where=active.reshape(active.shape + (1,) * (target.ndim - 1)))
 
     def sense(self, physics):
+        joints, rates, touch, slider, slider_rate = self._sensed
         return np.concatenate(
-            [
-                physics.qpos[:, 1:3],
-                physics.qvel[:, 1:3],
-                physics.bank.pressure,
-                self._sensordata[:, self._touch, None],
-                physics.qpos[:, :1] + self._slider_home,
-                physics.qvel[:, :1],
-            ],
-            axis=1,
+            [joints, rates, physics.bank.pressure, touch, slider + self._slider_home, slider_rate], axis=1
         )
 
     def observation(self, physics, measured):
@@ -428,7 +463,7 @@ class QuadrupedLegTask(Task):
 
     def reward_terms(self, physics):
         if self.task_kind == "land":
-            return self._land_terms(physics, self._sensordata[:, self._touch], physics.qvel[:, 0])
+            return self._land_terms(physics, self._foot_touch, physics.qvel[:, 0])
         if self.task_kind == "hop":
             return {"apex": self._hop_reward(physics, self._sensordata[:, self._touch], physics.qvel[:, 0])}
         self._k, self._k_star = self.joint_stiffness(physics), self.desired_stiffness(physics)  # for step_info
@@ -440,21 +475,25 @@ class QuadrupedLegTask(Task):
     def _land_terms(self, physics, force, vz):
         """From the release on (0 while held): the step's peak overload, the body's speed in
         contact, ending a step on a flexion stop, and reaching one first."""
-        released = ~self._held
         contact = force > 0.0
-        speed = np.maximum(np.abs(vz), np.abs(physics.qvel[:, 1:3]).max(axis=1))
-        still = contact & (speed < REST_SPEED)
-        self._rest = np.where(released, np.where(still, self._rest + self.control_dt, 0.0), self._rest)
-        self._terminated = released & (self._rest >= REST_TIME)
-        at_stop = np.any(physics.qpos[:, 1:4] >= self.flexion_stops, axis=1)
+        speed = np.maximum.reduce(np.abs(self._speeds), axis=1)  # max(|v_z|, |θ2'|, |θ3'|)
+        rest = np.where(contact & (speed < REST_SPEED), self._rest + self.control_dt, 0.0)
+        at_stop = self._at_stop
         overload = np.maximum(self._step_peak / self.weight - 1.0, 0.0)
         first = self._bottomed & ~self._was_bottomed
         terms = {
             "overload": -0.1 * overload**2,
             "impact_speed": -0.1 * vz**2 * contact,
-            "on_stop": -at_stop.astype(float),
+            "on_stop": np.negative(at_stop, dtype=float),
             "bottom_out": -BOTTOM_OUT_COST * first,
         }
+        if not self._holding:  # every world released
+            self._rest = rest
+            self._terminated = rest >= REST_TIME
+            return terms
+        released = ~self._held
+        self._rest = np.where(released, rest, self._rest)
+        self._terminated = released & (self._rest >= REST_TIME)
         return {name: np.where(released, term, 0.0) for name, term in terms.items()}
 
     def _hop_reward(self, physics, force, vz):
@@ -476,7 +515,7 @@ class QuadrupedLegTask(Task):
         return self._terminated.copy()
 
     def step_info(self, physics):
-        info = {"foot_force_n": self.foot_force(physics), "pressure_pa": physics.bank.pressure.copy()}
+        info = {"foot_force_n": self.foot_force(physics), "pressure_pa": physics.bank.pressure}  # (copies)
         if self.task_kind == "stiffness":
             info["joint_stiffness"], info["desired_stiffness"] = self._k.copy(), self._k_star.copy()  # this step's
         return info

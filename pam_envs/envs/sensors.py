@@ -37,9 +37,12 @@ class Sensors:
 
     def measure(self, sensed: np.ndarray) -> np.ndarray:
         """Record this control step's exact readings (W, k); return the delayed, noisy ones."""
-        self._ring[:, self._head] = sensed
-        self._head = (self._head + 1) % (self.latency_steps + 1)
-        delayed = self._ring[:, self._head]  # the oldest: sensed latency_steps calls ago
+        if self.latency_steps:
+            self._ring[:, self._head] = sensed
+            self._head = (self._head + 1) % (self.latency_steps + 1)
+            delayed = self._ring[:, self._head]  # the oldest: sensed latency_steps calls ago
+        else:
+            delayed = sensed
         if self._noise is None:
             return delayed.copy()
         return delayed + self._scale * self._noise.next()

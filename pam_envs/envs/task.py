@@ -9,6 +9,7 @@ in any batch and alone.
 The step of the env (`pam_envs.envs.batch.PamBatch`), per control step:
     task.apply_action(physics, action)                    # (W, a), clipped to the action space
     pneumatic_per_control x [bank, bias, physics substeps, task.after_pneumatic_step(physics)]
+    task.after_physics(physics)                           # once: fold what was sampled above
     measured = sensors.measure(task.sense(physics))       # delayed, noisy
     obs = task.observation(physics, measured); task.observed(physics, all worlds, obs)
     terms = task.reward_terms(physics)                    # reward = sum of the terms
@@ -84,7 +85,12 @@ class Task:
         raise NotImplementedError
 
     def after_pneumatic_step(self, physics: Physics) -> None:
-        """After every pneumatic step of every world (inner loops, applied torques, detectors)."""
+        """After every pneumatic step of every world (inner loops, applied torques, samples)."""
+
+    def after_physics(self, physics: Physics) -> None:
+        """Once per control step, after its pneumatic steps and before sensing: e.g. fold the
+        samples `after_pneumatic_step` took into running peaks (a few array operations per
+        control step instead of per pneumatic step)."""
 
     def sense(self, physics: Physics) -> np.ndarray:
         """The exact measurements (W, k)."""

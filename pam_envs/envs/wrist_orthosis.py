@@ -142,18 +142,25 @@ class WristOrthosisTask(Task):
         w, model = physics.worlds, physics.model
         joint = model.joint("wrist")
         self._qpos, self._dof, self._joint = int(joint.qposadr[0]), int(joint.dofadr[0]), int(joint.id)
+        self._columns = slice(self._qpos, self._qpos + 1), slice(self._dof, self._dof + 1)  # (W, 1) views
+        self._omega, self._applied = physics.qvel[:, self._dof], physics.qfrc_applied[:, self._dof]  # live (W,)
+        self._pressure_field, self._force_field = self.layout["pressure"], self.layout["wire_force"]
         # the patient's hand, per world: its inertia, passive stiffness and damping about the hinge
         self._armature = physics.expand("dof_armature")
         self._stiffness = physics.expand("jnt_stiffness")
         self._damping = physics.expand("dof_damping")
-        self.hand = {name: np.zeros(w) for name in HAND_FIELDS}  # the drawn patients, (W,) each
+        self.hand = {name: np.zeros(w) for name in HAND_FIELDS}  # the drawn patients, (W,) each (written in place)
+        self._spastic = self.hand["spastic_gain"], self.hand["spastic_threshold"]
         self._patient_torque = np.full(w, self.patient_torque)
         self.planner = SafeTrajectoryPlanner.from_robot(self.params, worlds=w)
         self.pressure_loop = PressureLoop.from_robot(self.params, worlds=w)
         # the controllers' readings: pressures and torque of the last observation
         self._measured_pressure, self._measured_torque = np.zeros((w, 2)), np.zeros(w)
-        self._angle_error, self._differential, self._pressure_error = RunningStats(w), RunningStats(w), RunningStats(w)
+        self._angle_error = RunningStats(w, ("rms",))
+        self._differential = RunningStats(w, ("mean", "var"))
+        self._pressure_error = RunningStats(w, ("max",))
         self._violations = np.zeros(w)
+        self._info = {"torque_nm": np.zeros(w), "angle_error_deg": np.zeros(w)}  # the last step's (reward_terms)
 
     # --- measurements -----------------------------------------------------------------------------
     def wire_forces(self, physics: Physics) -> np.ndarray:
@@ -188,8 +195,7 @@ class WristOrthosisTask(Task):
     # --- the step ---------------------------------------------------------------------------------
     def _patient_torques(self, physics: Physics) -> np.ndarray:
         """The patient's own torque plus the spastic one (W,), N m, at each hinge's velocity."""
-        omega = physics.qvel[:, self._dof]
-        return self._patient_torque + spastic_torque(omega, self.hand["spastic_gain"], self.hand["spastic_threshold"])
+        return self._patient_torque + spastic_torque(self._omega, *self._spastic)
 
     def apply_action(self, physics, action):
         worlds = physics.worlds
@@ -200,50 +206,48 @@ class WristOrthosisTask(Task):
             inlet, exhaust = self.pressure_loop.duties(target, self._measured_pressure)
             self._pressure_error.add(np.abs(self.pressure_loop.error).max(axis=1))
             duty = np.stack([inlet, exhaust], axis=-1)
-        physics.bank.valves[0].set_command(np.clip(duty, 0.0, 1.0))
+            duty = np.minimum(np.maximum(duty, 0.0), 1.0)  # (the duty mode's are within [0, 1] already)
+        physics.bank.valves[0].set_command(duty)
         self.planner.step(self.control_dt, self._measured_torque)
 
     def after_pneumatic_step(self, physics):
-        physics.qfrc_applied[:, self._dof] = self._patient_torques(physics)
+        self._applied[...] = self._patient_torques(physics)
 
     def sense(self, physics):
-        force = self.wire_forces(physics)
-        return np.column_stack(
-            [
-                physics.qpos[:, self._qpos],
-                physics.qvel[:, self._dof],
-                physics.bank.pressure,
-                force,
-                self.planner.angle,
-                self.planner.speed,
-            ]
+        angle, velocity = self._columns
+        columns = (
+            physics.qpos[:, angle],
+            physics.qvel[:, velocity],
+            physics.bank.pressure,
+            self.wire_forces(physics),
+            self.planner.angle[:, None],
+            self.planner.speed[:, None],
         )
+        return np.concatenate(columns, axis=1)
 
     def observed(self, physics, ids, obs):
         # The PD pressure loop (pressure mode) and the planner act on these readings at the next
         # step, as the orthosis' controller on its sensors (Meng2015 Fig. 6-7).
-        layout = self.layout
-        self._measured_pressure[ids] = obs[:, layout["pressure"]]
-        force = obs[:, layout["wire_force"]]
+        self._measured_pressure[ids] = obs[:, self._pressure_field]
+        force = obs[:, self._force_field]
         self._measured_torque[ids] = self.params.torque(force[:, 0], force[:, 1])
 
     def reward_terms(self, physics):
         error = physics.qpos[:, self._qpos] - self.planner.angle
         force = self.wire_forces(physics)
+        differential = force[:, 1] - force[:, 0]  # N, F2 - F1
+        torque = self.params.pulley_radius * differential  # N m, eq. 3 (`params.torque`, the same operations)
         limit = self.planner.torque_limit
-        excess = np.maximum(np.abs(self.params.torque(force[:, 0], force[:, 1])) - limit, 0.0)
-        self._angle_error.add(error / DEG)
-        self._differential.add(force[:, 1] - force[:, 0])
+        excess = np.maximum(np.abs(torque) - limit, 0.0)
+        error_deg = error / DEG
+        self._angle_error.add(error_deg)
+        self._differential.add(differential)
         self._violations += excess > 0.0
+        self._info = {"torque_nm": torque, "angle_error_deg": error_deg}  # this step's, for step_info
         return {"angle_error": -((error / (10.0 * DEG)) ** 2), "torque_limit": -(10.0 * excess / limit)}
 
     def step_info(self, physics):
-        error = physics.qpos[:, self._qpos] - self.planner.angle
-        return {
-            "torque_nm": self.wrist_torque(physics),
-            "angle_error_deg": error / DEG,
-            "pressure_pa": physics.bank.pressure.copy(),
-        }
+        return {**self._info, "pressure_pa": physics.bank.pressure}
 
     def metrics(self, physics):
         return {

@@ -24,6 +24,7 @@ class MaxwellSlip:
         positive("pressure_span", pressure_span)
         self.slip_force = np.full(elements, width / elements)
         self.stiffness = self.slip_force / (pressure_span * np.arange(1, elements + 1) / elements)
+        self._floor = -self.slip_force
         self.state = np.zeros((self.worlds, self.n, elements))
         self._last = np.zeros((self.worlds, self.n))
 
@@ -36,8 +37,9 @@ class MaxwellSlip:
 
     def step(self, p_gauge) -> np.ndarray:
         """Advance every world with the new gauge pressures (W, n); return the force offset (N, (W, n))
-        to subtract."""
+        to subtract. An ndarray `p_gauge` is kept until the next step, not copied: do not modify it."""
+        p_gauge = np.asarray(p_gauge, dtype=float)
         delta = (p_gauge - self._last)[..., None]
-        self._last = np.array(p_gauge, dtype=float)
-        np.minimum(np.maximum(self.state + self.stiffness * delta, -self.slip_force), self.slip_force, out=self.state)
+        self._last = p_gauge
+        np.minimum(np.maximum(self.state + self.stiffness * delta, self._floor), self.slip_force, out=self.state)
         return np.add.reduce(self.state, axis=-1)

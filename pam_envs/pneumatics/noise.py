@@ -31,6 +31,7 @@ class NormalBlocks:
         self._used = np.full(self.worlds, self.block)  # rows of each buffer consumed (block: exhausted)
         self._calls_left = 0  # calls before some world's buffer is exhausted
         self._row: int | None = None  # the row every world is at, while they are all at the same one
+        # (then `_used` is not advanced at every call: `_sync` writes it back)
         self._rngs: list[np.random.Generator | None] = [None] * self.worlds
         self._worlds = np.arange(self.worlds)
 
@@ -38,7 +39,9 @@ class NormalBlocks:
         """Give worlds `ids` (sorted ints, None: all) the generators `rngs` (one per world, kept by
         reference) and discard their buffered rows."""
         ids = world_ids(ids, self.worlds)
-        for i, rng in zip(ids, generators(rngs, ids.size)):
+        rngs = generators(rngs, ids.size)
+        self._sync()
+        for i, rng in zip(ids, rngs):
             self._rngs[i] = rng
         self._used[ids] = self.block
         self._calls_left = 0
@@ -48,12 +51,14 @@ class NormalBlocks:
         of those worlds only, (len(ids), *shape), the others' streams untouched."""
         if ids is not None:
             ids = world_ids(ids, self.worlds)
+            self._sync()
             self._refill(ids[self._used[ids] == self.block])
             rows = self._rows[ids, self._used[ids]]
             self._used[ids] += 1
             self._calls_left = 0
             return rows
         if self._calls_left == 0:
+            self._sync()
             self._refill(np.flatnonzero(self._used == self.block))
             used = self._used
             self._calls_left = self.block - int(used.max())
@@ -64,9 +69,15 @@ class NormalBlocks:
             self._row += 1
         else:
             rows = self._rows[self._worlds, self._used]
-        self._used += 1
+            self._used += 1
         self._calls_left -= 1
         return rows
+
+    def _sync(self) -> None:
+        """Write the common row back into `_used` (it lags while the worlds share one row)."""
+        if self._row is not None:
+            self._used[:] = self._row
+            self._row = None
 
     def _refill(self, worlds: np.ndarray) -> None:
         for i in worlds:

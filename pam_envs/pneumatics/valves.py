@@ -15,7 +15,9 @@ Every valve has the interface the `MuscleBank` calls:
                                        commands at their neutral value; the others untouched
     valve.randomizable                 names of per-muscle (W, n) parameter arrays that domain
                                        randomization may scale per world; they are read at every
-                                       call (the others are set at construction only)
+                                       reset and command (`set_command`: what is derived from them
+                                       alone is kept until then; the others are set at
+                                       construction only)
 
 Each world has its own clock: a valve ticks in the worlds whose clock reached its next tick and
 updates only those (masks), so worlds reset at different times run out of phase. World i of W
@@ -89,11 +91,13 @@ class Valve:
         self.rate_hz = None if rate_hz is None else float(positive("rate_hz", rate_hz))
         self.temperature = float(positive("temperature (K)", temperature))
         self._next_tick = np.zeros(self.worlds)
+        self._memos = {}  # name -> (dt, key, arrays), see `_memo`
 
     def reset(self, ids: np.ndarray | None = None) -> None:
         """Initial state and neutral command in worlds `ids` (sorted ints, None: all)."""
         ids = world_ids(ids, self.worlds)
         self._next_tick[ids] = 0.0
+        self._memos.clear()
         self._reset(ids)
 
     def _reset(self, ids):
@@ -107,6 +111,16 @@ class Valve:
     def _mass_flows(self, t, dt, p_abs, volume) -> Flows:
         """`mass_flows` on inputs already validated (the bank validates them once per step)."""
         raise NotImplementedError
+
+    def _memo(self, name, compute, dt, key=None):
+        """`compute()` (arrays derived from the parameters, the step dt and `key`, an array of the
+        state compared by identity), kept until dt or `key` changes, or the next reset or command:
+        the valve's parameters are read again then. The same operations, done once per command
+        instead of at every bank step."""
+        entry = self._memos.get(name)
+        if entry is None or entry[0] != dt or entry[1] is not key:
+            entry = self._memos[name] = (dt, key, compute())
+        return entry[2]
 
     def _full(self, name, shape, value):
         """A cached read-only array of `shape` filled with `value` (recomputed when either changes)."""
@@ -213,14 +227,18 @@ class PressureRegulator(Valve):
 
     def set_command(self, u) -> None:
         self._command = np.minimum(np.maximum(self._command_array(u), 0.0), self.supply_pressure)
+        self._memos.clear()
 
     def _mass_flows(self, t, dt, p_abs, volume) -> Flows:
         due = self._ticks(t)
         if due is not None:
             self._target = _merge(due, self._command, self._target)
         shape = p_abs.shape  # (W, n): parameters and constants world-shaped (same values, same operations)
-        target = self._atm_w + np.minimum(self.gain * self._target, self._supply_w)
-        p_next = target + (p_abs - target) * np.exp(self._full("-dt", shape, -dt) / self.time_constant)
+        target = self._memo(
+            "target", lambda: self._atm_w + np.minimum(self.gain * self._target, self._supply_w), dt, self._target
+        )
+        decay = self._memo("decay", lambda: np.exp(self._full("-dt", shape, -dt) / self.time_constant), dt)
+        p_next = target + (p_abs - target) * decay
         denominator = self._full("nRTdt", shape, self.polytropic_index * R_AIR * self.temperature * dt)
         mdot = (p_next - p_abs) * volume / denominator
         return mdot, np.maximum(mdot, self._zero_w)
@@ -308,6 +326,7 @@ class ProportionalValve(Valve):
         except ValueError:
             raise ValueError(f"shut must broadcast to shape {shape}, got shape {np.shape(shut)}") from None
         self._command, self._passing = command, 1.0 - closed
+        self._memos.clear()
 
     @property
     def spool_command(self) -> np.ndarray:
@@ -335,11 +354,16 @@ class ProportionalValve(Valve):
             self._pid(p_abs - P_ATM, dt if self.rate_hz is None else 1.0 / self.rate_hz, due)
         shape = p_abs.shape  # (W, n): scalars as world-shaped arrays (the same operations and values)
         one, cd, sqrt_t, signs, zero = self._constants
-        decay = np.exp(self._full("-dt", shape, -dt) / self.spool_time_constant)
+
+        def spool():  # the lag's decay over dt and its complement
+            decay = np.exp(self._full("-dt", shape, -dt) / self.spool_time_constant)
+            return decay, one - decay
+
+        decay, complement = self._memo("spool", spool, dt)
         lag = self._x - self._u
-        mean = self._u + lag * self.spool_time_constant / self._full("dt", shape, dt) * (one - decay)
+        mean = self._u + lag * self.spool_time_constant / self._full("dt", shape, dt) * complement
         self._x = self._u + lag * decay
-        conductance = cd * self.area * self._passing / sqrt_t * mean
+        conductance = self._memo("conductance", lambda: cd * self.area * self._passing / sqrt_t, dt) * mean
         opening = np.maximum(conductance[..., None] * signs, zero)  # ports: inlet (x̄ > 0), exhaust (x̄ < 0)
         flow = orifice_flow(*self._ports.at(p_abs), opening)
         inflow = flow[..., 0]
@@ -425,6 +449,7 @@ class SwitchingValve(Valve):
             u, (u == np.round(u)) & (u >= -1) & (u <= k - 1), f"command must be integers in [-1, {k - 1}] (-1 closed)"
         )
         self._command = u.astype(int)
+        self._memos.clear()
 
     def _mass_flows(self, t, dt, p_abs, volume) -> Flows:
         due = self._ticks(t)
@@ -433,14 +458,19 @@ class SwitchingValve(Valve):
         if self._settled:  # every opening at its target (exactly 0 or 1): the ramp would keep it
             mean = self._opening
         else:  # a settled world's ramp keeps its openings exactly
-            mean, self._opening = ramp(self._opening, self._target, 1.0 / self.switching_time[:, None, :], dt)
+            rate = self._memo("rate", lambda: 1.0 / self.switching_time[:, None, :], dt)
+            mean, self._opening = ramp(self._opening, self._target, rate, dt)
             self._settled = bool((self._opening == self._target).all())
         # world-shaped (W, k, n) operands: the same operations as with broadcasting, on numpy's fast path
         chamber = self._chamber
         chamber[...] = p_abs[:, None, :]
-        conductance = np.empty_like(chamber)
-        conductance[...] = (self.cd * self.area / self._sqrt_t)[:, None, :]
-        flow = orifice_flow(self._lines_w, chamber, np.multiply(conductance, mean, out=conductance))
+
+        def conductance():  # (W, k, n)
+            array = np.empty_like(chamber)
+            array[...] = (self.cd * self.area / self._sqrt_t)[:, None, :]
+            return array
+
+        flow = orifice_flow(self._lines_w, chamber, np.multiply(self._memo("conductance", conductance, dt), mean))
         return np.add.reduce(flow, axis=1), np.add.reduce(np.maximum(flow, self._zero_w) * self._supplied_w, axis=1)
 
 
