@@ -1,4 +1,4 @@
-"""The local cyclic controllers of Tomori2018 §4.1 for PAM/CyclicLeg-v1.
+"""The local cyclic controllers of Tomori2018 §4.1 for PAM/CyclicLeg-v2.
 
 Each PAM_ij follows a rectangle wave w_ij = sin(2π ω_ij t + φ_ij) (Tomori2018 eq. 3, ω in Hz as in
 Table 2 and Fig. 7, hence the 2π); a PAM is high only when its own wave is >= 0 and its partner's
@@ -114,11 +114,11 @@ class RectangleWave(BatchPolicy):
 
 def rectangle_wave(env=None, **params) -> RectangleWave:
     """The paper's local cyclic controller on `env` (a single, vector or SB3 env of
-    PAM/CyclicLeg-v1; None: the default leg's layout and step); `params`: the genes of
+    PAM/CyclicLeg-v2; None: the default leg's layout and step); `params`: the genes of
     `RectangleWaveParams` (`omega_11`, `phase_11`, ...)."""
     task = CyclicLegTask() if env is None else task_of(env)
     if not isinstance(task, CyclicLegTask):
-        raise ValueError(f"rectangle_wave drives PAM/CyclicLeg-v1, got an env of {type(task).__name__}")
+        raise ValueError(f"rectangle_wave drives PAM/CyclicLeg-v2, got an env of {type(task).__name__}")
     return RectangleWave(RectangleWaveParams(**params), task.layout, task.control_dt)
 
 

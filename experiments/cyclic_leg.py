@@ -1,4 +1,4 @@
-"""PAM/CyclicLeg-v1: the leg's measured characteristics (Tomori2018), in one run, for one
+"""PAM/CyclicLeg-v2: the leg's measured characteristics (Tomori2018), in one run, for one
 hip-angle convention (`--hip-angle-from`, default the leg's):
 
   - the straight-fiber PAM: free contraction at P_l / P_h and the geometric limit;
@@ -23,7 +23,8 @@ Every episode runs through `pam_envs.training.evaluate.run_episodes`, as the wor
 batched vector env where the episodes share a condition. Throughput (env steps/s, the native
 comparison) is measured by benchmarks/throughput.py.
 
-    nice -n 5 env OMP_NUM_THREADS=1 python -m experiments.cyclic_leg [--genes 20] [--hip-angle-from vertical]
+    nice -n 5 env OMP_NUM_THREADS=1 python -m experiments.cyclic_leg [--genes 20] [--gene-seed 0] \\
+        [--hip-angle-from vertical]
 """
 
 import argparse
@@ -46,7 +47,7 @@ from pam_envs.robots.cyclic_leg import (
 from pam_envs.training.evaluate import Step, make_vec, run_episodes
 from pam_envs.training.parametric import PopulationPolicy, Target
 
-ENV_ID = "PAM/CyclicLeg-v1"
+ENV_ID = "PAM/CyclicLeg-v2"
 TIP_LOAD = 0.5  # kg, Tomori2018 §5.3
 HOLD_STEPS = 300  # 3 s at 100 Hz: long enough for a held posture to settle
 STEP_STEPS = 400  # 4 s of the hip's step response
@@ -179,11 +180,11 @@ def random_genes(leg: CyclicLeg, genes: int, tip_load: float, seed: int = 0) -> 
     return widths, on_stop.mean(axis=0)
 
 
-def load_effect(leg: CyclicLeg, genes: int) -> dict:
-    """Random genes without and with the load on `leg`: best f per task of each load, the share
-    of genes whose f moves the paper's way with the load, median X and Y ratios (loaded /
-    unloaded) and the loaded hip's mean share of the trial on a stop."""
-    (w0, _), (w5, stop) = random_genes(leg, genes, 0.0), random_genes(leg, genes, TIP_LOAD)
+def load_effect(leg: CyclicLeg, genes: int, seed: int = 0) -> dict:
+    """Random genes (drawn from `seed`) without and with the load on `leg`: best f per task of
+    each load, the share of genes whose f moves the paper's way with the load, median X and Y
+    ratios (loaded / unloaded) and the loaded hip's mean share of the trial on a stop."""
+    (w0, _), (w5, stop) = random_genes(leg, genes, 0.0, seed), random_genes(leg, genes, TIP_LOAD, seed)
     out = {
         "x_ratio": float(np.median(w5[:, 0] / w0[:, 0])),
         "y_ratio": float(np.median(w5[:, 1] / w0[:, 1])),
@@ -210,6 +211,7 @@ def variants(leg: CyclicLeg) -> dict[str, CyclicLeg]:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--genes", type=int, default=20, help="random genes driven with and without the load")
+    parser.add_argument("--gene-seed", type=int, default=0, help="seed the random genes are drawn from")
     parser.add_argument("--hip-angle-from", default=LEG.hip_angle_from, choices=HIP_ANGLE_FROM)
     args = parser.parse_args()
     leg = dataclasses.replace(LEG, hip_angle_from=args.hip_angle_from)
@@ -251,15 +253,15 @@ def main():
         print(f"| {load:.1f} | {fs} | {1000 * width_x:.0f} | {1000 * width_y:.0f} |")
 
     print(
-        f"\n{args.genes} random genes (seed 0), each without / with {TIP_LOAD} kg: best f1, f2, f3 and the share "
-        "of genes whose f moves the paper's way with the load (f1, f2 lower, f3 higher)"
+        f"\n{args.genes} random genes (seed {args.gene_seed}), each without / with {TIP_LOAD} kg: best f1, f2, f3 and "
+        "the share of genes whose f moves the paper's way with the load (f1, f2 lower, f3 higher)"
     )
     print(
         "| variant | f1, 0 / 0.5 kg | f2, 0 / 0.5 kg | f3, 0 / 0.5 kg | paper's way f1, f2, f3 | median X, Y ratio "
         "| loaded hip on a stop |\n|---|---|---|---|---|---|---|"
     )
     for name, variant in variants(leg).items():
-        e = load_effect(variant, args.genes)
+        e = load_effect(variant, args.genes, args.gene_seed)
         best = " | ".join(f"{e[t][0]:.3f} / {e[t][1]:.3f}" for t in TASKS)
         share = ", ".join(f"{100 * e[t][2]:.0f} %" for t in TASKS)
         print(

@@ -1,4 +1,4 @@
-"""The GA experiments of Tomori2018 §5 on PAM/CyclicLeg-v1, with the suite's GA
+"""The GA experiments of Tomori2018 §5 on PAM/CyclicLeg-v2, with the suite's GA
 (`pam_envs.training.ga`, Tomori2018 §4.2 / Table 2: population 12, 18 generations) tuning the
 `rectangle_wave` baseline's 8 genes, run through `pam_envs.training.search.run_search`
 (a generation's trials as the worlds of one batched vector env, seeded, resumable: rerunning the
@@ -36,7 +36,7 @@ from pam_envs.training.evaluate import make_vec, run_episodes
 from pam_envs.training.runs import RunDir
 from pam_envs.training.search import run_search
 
-ENV_ID = "PAM/CyclicLeg-v1"
+ENV_ID = "PAM/CyclicLeg-v2"
 GENERATIONS = 18  # Tomori2018 Table 2
 CONFIG = {"policy": "baseline:rectangle_wave", "population": 12, "episodes_per_trial": 1}
 CHECK_SEED = 10_000  # fresh episode seed for re-driving the learned genes

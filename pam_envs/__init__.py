@@ -12,7 +12,7 @@ __version__ = "0.1.0"
 # `<prefix>VectorEnv` the batch (gym.make_vec's vector entry point).
 ENV_SPECS = {
     "PAM/MuscleBench-v2": ("pam_envs.envs.muscle_bench", "MuscleBench", 1000),
-    "PAM/CyclicLeg-v1": ("pam_envs.envs.cyclic_leg", "CyclicLeg", 1500),
+    "PAM/CyclicLeg-v2": ("pam_envs.envs.cyclic_leg", "CyclicLeg", 1500),
     "PAM/WristOrthosis-v1": ("pam_envs.envs.wrist_orthosis", "WristOrthosis", 2000),
     "PAM/KneeExo-v1": ("pam_envs.envs.knee_exo", "KneeExo", 1000),
     "PAM/QuadrupedLeg-v1": ("pam_envs.envs.quadruped_leg", "QuadrupedLeg", 1000),

@@ -1,4 +1,4 @@
-"""Pure math of PAM/CyclicLeg-v1: the straight-fiber PAM law, the leg's geometry and the
+"""Pure math of PAM/CyclicLeg-v2: the straight-fiber PAM law, the leg's geometry and the
 rectangle-wave controller (Tomori2018), no simulation."""
 
 import dataclasses
@@ -83,11 +83,13 @@ def test_bad_muscle_parameters_raise(kwargs, word):
 
 
 # --- geometry --------------------------------------------------------------------------------------
-def test_papers_tip_point_is_inside_the_joint_ranges():
+def test_papers_tip_point_with_theta1_from_the_horizontal():
     """[0, -600] mm (Tomori2018 Fig. 15): θ1 = 50.3° from the horizontal, inside Table 1's 40-80°."""
-    q = inverse_kinematics(0.0, -0.6)
-    assert LEG.hip_range[0] < q[0] < LEG.hip_range[1] and LEG.knee_range[0] < q[1] < LEG.knee_range[1]
-    np.testing.assert_allclose(tip_position(*q), [0.0, -0.6], atol=1e-12)
+    leg = LEGS["horizontal"]
+    q = inverse_kinematics(0.0, -0.6, leg)
+    assert leg.hip_range[0] < q[0] < leg.hip_range[1] and leg.knee_range[0] < q[1] < leg.knee_range[1]
+    assert np.degrees(q[0]) == pytest.approx(50.3, abs=0.05)
+    np.testing.assert_allclose(tip_position(*q, leg), [0.0, -0.6], atol=1e-12)
 
 
 def test_papers_tip_point_with_theta1_from_the_vertical():

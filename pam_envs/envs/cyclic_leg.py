@@ -1,4 +1,4 @@
-"""PAM/CyclicLeg-v1: the 2-DOF straight-fiber PAM leg of Tomori2018."""
+"""PAM/CyclicLeg-v2: the 2-DOF straight-fiber PAM leg of Tomori2018."""
 
 import dataclasses
 
@@ -482,10 +482,15 @@ class CyclicLegEnv(PamEnv):
     generation (Tomori2018 Figs. 14, 22) without printing values; its findings are that the GA
     raises f, that the horizontal swing comes out flatter than the vertical one (the
     manipulability ellipse at [0, -600] mm is wider horizontally, Fig. 15) and that a 0.5 kg tip
-    load lowers f1 and f2 (reproduced here for the GA's learned f1, not for f2:
-    docs/results/cyclic_leg.md).
+    load lowers f1 and f2 (reproduced here for the GA's learned f1 and f2, with θ1 measured from
+    the vertical; f3 falls with the load where the paper's rose: docs/results/cyclic_leg.md).
 
     ## Version History
+    v2: θ1 is measured forward of the downward vertical by default (`hip_angle_from="vertical"`;
+    v1's θ1 below the forward horizontal is `hip_angle_from="horizontal"`): Table 1's 40-80° put
+    the thigh 10-50° below the horizontal instead of 40-80°, the workspace in front of the hip;
+    X_max, Y_max 0.627, 0.277 m (v1: 0.615, 0.255). The joint stops' solref is a robot parameter
+    (unchanged: MuJoCo's default).
     v1: the batched core (`mujoco.batch`; `gym.make` is a batch of one world, `gym.make_vec`
     with `vectorization_mode="vector_entry_point"` a batch of N): each world draws its sensor
     noise and drift from child generators of its seed in blocks, so a seed gives another
@@ -500,7 +505,7 @@ class CyclicLegEnv(PamEnv):
 
 
 class CyclicLegVectorEnv(PamVectorEnv):
-    """`PAM/CyclicLeg-v1` as N worlds stepped together (`gym.make_vec(..., vectorization_mode=
+    """`PAM/CyclicLeg-v2` as N worlds stepped together (`gym.make_vec(..., vectorization_mode=
     "vector_entry_point")`); see `CyclicLegEnv`."""
 
     task_class = CyclicLegTask

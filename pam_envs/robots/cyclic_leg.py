@@ -48,8 +48,10 @@ class CyclicLeg:
     """Numbers of the leg, its muscles, valves and trial."""
 
     # links and joints
-    hip_angle_from: str = "horizontal"  # assumed, one of HIP_ANGLE_FROM: θ1 below the forward
-    # horizontal; Tomori2018's text does not define it (docs/results/cyclic_leg.md, "Choices and why")
+    hip_angle_from: str = "vertical"  # assumed, one of HIP_ANGLE_FROM: θ1 forward of the downward
+    # vertical. Tomori2018's text does not define it (its Fig. 4 does); with it the 0.5 kg tip load
+    # lowers the GA's f1 and f2 as in Fig. 22, which the horizontal reading does not for f2
+    # (docs/results/cyclic_leg.md, "Where θ1 is measured from")
     frame_length: float = 0.355  # m, link 1 (Tomori2018 Table 1)
     thigh_length: float = 0.390  # m, link 2 (Tomori2018 Table 1)
     shank_length: float = 0.390  # m, link 3 (Tomori2018 Table 1)
