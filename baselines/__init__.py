@@ -10,7 +10,7 @@ from collections.abc import Mapping
 
 _MODULES = {
     "PAM/MuscleBench-v2": "pam_envs.baselines.muscle_bench",
-    "PAM/CyclicLeg-v1": "pam_envs.baselines.cyclic_leg",
+    "PAM/CyclicLeg-v2": "pam_envs.baselines.cyclic_leg",
     "PAM/WristOrthosis-v1": "pam_envs.baselines.wrist_orthosis",
     "PAM/KneeExo-v1": "pam_envs.baselines.knee_exo",
     "PAM/QuadrupedLeg-v1": "pam_envs.baselines.quadruped_leg",

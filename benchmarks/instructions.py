@@ -49,7 +49,7 @@ for env_id in sys.argv[5:]:
     cg.cg_dump(env_id.encode())
 """
 
-IDS = ("PAM/MuscleBench-v1", "PAM/CyclicLeg-v1", "PAM/WristOrthosis-v1", "PAM/KneeExo-v1", "PAM/QuadrupedLeg-v1")
+IDS = ("PAM/MuscleBench-v2", "PAM/CyclicLeg-v2", "PAM/WristOrthosis-v1", "PAM/KneeExo-v1", "PAM/QuadrupedLeg-v1")
 
 
 def main() -> None:

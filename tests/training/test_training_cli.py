@@ -138,7 +138,7 @@ def test_train_cmaes_writes_a_complete_run_folder_that_eval_reproduces(tmp_path)
 
 
 def test_the_papers_ga_tunes_the_cyclic_legs_rectangle_waves(tmp_path):
-    env_id = "PAM/CyclicLeg-v1"
+    env_id = "PAM/CyclicLeg-v2"
     if env_id not in available_env_ids():
         pytest.skip(f"{env_id} has not landed")
     assert load_config("ga", env_id)["policy"] == "baseline:rectangle_wave"

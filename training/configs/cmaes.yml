@@ -5,5 +5,5 @@ default:
   population: null   # cma's default, 4 + 3 ln(n)
   sigma0: 0.25       # fraction of each gene's range
   episodes_per_trial: 1
-PAM/CyclicLeg-v1:
+PAM/CyclicLeg-v2:
   policy: baseline:rectangle_wave

@@ -7,5 +7,5 @@ default:
   crossover_rate: 0.5    # Tomori2018 §4.2 step 6
   mutation_rate: 0.1     # Tomori2018 §4.2 step 6
   episodes_per_trial: 1  # Tomori2018 §5.2: each gene driven once, 15 s
-PAM/CyclicLeg-v1:
+PAM/CyclicLeg-v2:
   policy: baseline:rectangle_wave  # the paper's genes: omega, phi of each PAM's rectangle wave

@@ -16,5 +16,5 @@ default:
   gae_lambda: 0.95
   ent_coef: 0.0
   policy_kwargs: {net_arch: [64, 64]}
-PAM/CyclicLeg-v1:
+PAM/CyclicLeg-v2:
   gamma: 0.995  # the return is the trial's f (Tomori2018 eq. 4-6), earned over 1500 steps
