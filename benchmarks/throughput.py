@@ -29,7 +29,6 @@ import warnings
 import gymnasium as gym
 import mujoco
 import mujoco.batch
-import numpy as np
 
 import pam_envs
 
