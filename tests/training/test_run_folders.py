@@ -22,47 +22,15 @@ import torch
 import yaml
 
 from pam_envs.training import rl
-from pam_envs.training.cli import main
 from pam_envs.training.evaluate import eval_seeds, make_vec, run_episodes
 from pam_envs.training.presets import Preset
 from pam_envs.training.runs import RunDir, sha256
 from pam_envs.training.train import load_config
+from tests.training.cli_helpers import Evil, cli, one_error_line
 
 BENCH = "PAM/MuscleBench-v2"
 SHORT = ["max_episode_steps=20"]
 PPO_TINY = {"n_envs": 2, "n_steps": 16, "batch_size": 16, "n_epochs": 1, "checkpoint_every": 32}
-
-
-def cli(*args):
-    """Run `pam-envs` in this process; (exit code, stdout, stderr)."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main([str(a) for a in args])
-        except SystemExit as e:
-            code = e.code
-    return code, out.getvalue(), err.getvalue()
-
-
-def one_error_line(code, err, *fragments):
-    """Exit code 2 and exactly one stderr line `pam-envs: error: ...` holding every fragment."""
-    lines = err.strip().splitlines()
-    assert code == 2, err
-    assert len(lines) == 1, err
-    assert lines[0].startswith("pam-envs: error: "), err
-    for fragment in fragments:
-        assert fragment in lines[0], (fragment, lines[0])
-    return lines[0]
-
-
-class Evil:
-    """Unpickling this runs `exec`, which writes the marker file."""
-
-    def __init__(self, marker):
-        self.marker = str(marker)
-
-    def __reduce__(self):
-        return exec, (f"open({self.marker!r}, 'w').write('code ran')",)
 
 
 def evil_pickle(marker) -> bytes:
