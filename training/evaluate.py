@@ -246,14 +246,11 @@ def _ignore_interrupt() -> None:
 
 
 def pool(workers: int) -> ProcessPoolExecutor:
-    """A pool of local processes, started from a fork server where the platform has one (a fork of
-    the caller would inherit torch's and OpenMP's thread pools, which deadlock in the child), with
-    the library preloaded there so a worker does not import it again."""
-    ctx: multiprocessing.context.BaseContext = multiprocessing.get_context("spawn")
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        server = multiprocessing.get_context("forkserver")
-        server.set_forkserver_preload(["pam_envs.training.evaluate", "pam_envs.training.agents"])
-        ctx = server
+    """A pool of spawned local processes: a fork of the caller would inherit torch's and OpenMP's
+    thread pools, which deadlock in the child, and Python 3.11's fork server imports from the
+    working directory (it ignores the caller's `sys.path`), where a checkout shadows the
+    installed package."""
+    ctx = multiprocessing.get_context("spawn")
     return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_interrupt)
 
 
