@@ -1,12 +1,12 @@
 """Li2025 on PAM/BipedWalk-v1: the walking statistics of `slip` and `slip_off` beside Li2025 §6,
 Fig. 10's vertical and horizontal stance forces, the landings that set its touchdown transient,
 Fig. 12's statistics, how `slip` copes with sensor noise, latency and randomized PAMs and valves,
-and, with `--unseen`, seeds 100, 101, ... (no search ran on them; they compared the final
-candidates), with the Fig. 10 / Fig. 12 plots (docs/results/biped_walk_grf.png,
-biped_walk_grf_com_angle.png). Each table's seeds run as the worlds of one vector env through
-`run_episodes`. Throughput is benchmarks/throughput.py's.
+with `--unseen` seeds 100, 101, ... (no search ran on them; they compared the final candidates),
+with `--held-out` the 20 seeds drawn after the last choice (`HELD_OUT`), and the Fig. 10 / Fig. 12
+plots (docs/results/biped_walk_grf.png, biped_walk_grf_com_angle.png). Each table's seeds run as
+the worlds of one vector env through `run_episodes`. Throughput is benchmarks/throughput.py's.
 
-    OMP_NUM_THREADS=1 python -m experiments.biped_walk [--seeds 10] [--steps 2200] [--unseen 40]
+    OMP_NUM_THREADS=1 python -m experiments.biped_walk [--seeds 10] [--steps 2200] [--unseen 40] [--held-out]
 """
 
 import argparse
@@ -35,6 +35,9 @@ ROBUSTNESS = {
     "the same ±5 %": {"randomize": 0.05},
     "the same ±10 %": {"randomize": 0.10},
 }
+# drawn with secrets.randbelow(10**6) after the shipped robot was chosen, recorded before they ran
+HELD_OUT = (78317, 116564, 161778, 187767, 211682, 260543, 291264, 340456, 342506, 430858)
+HELD_OUT += (472212, 583587, 654737, 693955, 745478, 786554, 823888, 859448, 874053, 946851)
 # the columns of a trace row
 TIME, GRF, ANGLE, STANCE, VZ, KNEE = 0, slice(1, 5), slice(5, 7), slice(7, 9), 9, slice(10, 12)
 
@@ -106,6 +109,7 @@ def main():
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--steps", type=int, default=2200)
     parser.add_argument("--unseen", type=int, default=0, help="also run seeds 100, 101, ... (no search ran on them)")
+    parser.add_argument("--held-out", action="store_true", help="also run the held-out seeds (HELD_OUT)")
     args = parser.parse_args()
     # The gait is chaotic: a MuJoCo or numpy release moves single seeds' outcomes.
     print(", ".join(f"{name} {version}" for name, version in package_versions().items()), "\n")
@@ -215,7 +219,40 @@ def main():
         )
     if args.unseen:
         unseen(range(100, 100 + args.unseen), args.steps)
+    if args.held_out:
+        held_out(HELD_OUT, args.steps)
     plot(traces)
+
+
+def held_out(seeds, steps):
+    """`slip` and `slip_off` on the held-out seeds, and `slip` with ±10 % PAMs and valves: the
+    walk counts, the gait's timing and Fig. 12's whole-episode statistics, slip against slip_off."""
+    trials = {
+        "slip": run("slip", seeds, steps)[0],
+        "slip_off": run("slip_off", seeds, steps)[0],
+        "slip, randomize=0.1": run("slip", seeds, steps, randomize=0.1)[0],
+    }
+    n = len(seeds)
+    print(f"\nHeld-out seeds ({n}): " + ", ".join(map(str, seeds)))
+    print("| controller | >= 3 steps | 10 s without a fall | speed (m/s) | " + " | ".join(DURATIONS) + " |")
+    print("|---|---|---|---|" + "---|" * len(DURATIONS))
+    for label, runs in trials.items():
+        timing = []
+        for key in DURATIONS:  # averaged over the trials that have the phase
+            values = [m[key] for m in runs if m[key] > 0]
+            timing.append(f"{np.mean(values):.3f}" if values else "none")
+        print(
+            f"| {label} | {sum(m['steps'] >= 3 for m in runs)}/{n} | {sum(not m['fell'] for m in runs)}/{n} | "
+            f"{np.mean([m['speed_mps'] for m in runs]):.2f} | " + " | ".join(timing) + " |"
+        )
+    smaller = [
+        sum(a[key] < b[key] for a, b in zip(trials["slip"], trials["slip_off"]))
+        for key in ("grf_com_angle_mean_deg", "grf_com_angle_var_deg2", "grf_com_angle_max_deg")
+    ]
+    print(
+        f"Fig. 12 (whole episodes): mean, variance, maximum smaller with slip in {smaller[0]}, {smaller[1]}, "
+        f"{smaller[2]} of {n}"
+    )
 
 
 def unseen(seeds, steps):
