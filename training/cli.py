@@ -1,4 +1,4 @@
-"""The `pam-envs` console script: list, train, eval, bench, export. `pam-envs COMMAND --help` for each.
+"""The `pam-envs` console script: list, train, tune, eval, bench, export. `pam-envs COMMAND --help` for each.
 
 Errors: every expected failure (a bad argument, a bad file, a run folder that cannot be used)
 prints one line ``pam-envs: error: <the argument or file>: <what>`` on stderr and exits with 2;
@@ -95,6 +95,30 @@ def cmd_train(args) -> None:
     print(
         f"{args.env} {args.algo} seed {args.seed}: evaluation return {result['mean_return']:.4g} "
         f"± {result['ci95_return']:.3g} over {result['episodes']} episodes -> {Path(args.out) / 'eval.json'}"
+    )
+
+
+def cmd_tune(args) -> None:
+    from .train import load_config
+    from .tune import tune
+
+    config = load_config(args.algo, args.env, args.config)
+    state = tune(
+        args.env,
+        args.algo,
+        args.trials,
+        args.budget,
+        args.out,
+        seed=args.seed,
+        episodes=args.episodes,
+        env_kwargs=_env_kwargs(args.env_kwargs),
+        config=config,
+        progress=not args.quiet,
+    )
+    best = state["best"]
+    print(
+        f"{args.env} {args.algo}: best of {len(state['trials'])} trials is trial {best['number']}, mean return "
+        f"{best['score']:.4g} on the tuning seeds -> {Path(args.out) / 'best.yml'} (use with `train --config`)"
     )
 
 
@@ -210,7 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", help="envs, their baselines, algorithms")
     p.set_defaults(func=cmd_list)
 
-    def common(p, seed_help, env_required=True):
+    def common(p, seed_help, env_required=True, workers=True):
         p.add_argument(
             "--env",
             required=env_required,
@@ -226,7 +250,8 @@ def build_parser() -> argparse.ArgumentParser:
             metavar="KEY=VALUE",
             help="keyword arguments to gym.make, values as plain YAML (e.g. task=step)",
         )
-        p.add_argument("--workers", type=int, default=None, help="local processes (default: 2 or the core count)")
+        if workers:
+            p.add_argument("--workers", type=int, default=None, help="local processes (default: 2 or the core count)")
 
     p = sub.add_parser("train", help="train an agent into a run folder (resumes if the folder has a checkpoint)")
     common(p, "training seed (evaluation then uses the disjoint evaluation seeds of this seed)")
@@ -242,6 +267,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-episodes", type=int, default=5, help="episodes of the final evaluation")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("tune", help="choose an RL algorithm's hyperparameters with Optuna, on training seeds only")
+    common(p, "the trials' training seed", workers=False)
+    p.add_argument("--algo", required=True, choices=("ppo", "sac", "td3"))
+    p.add_argument("--trials", type=int, required=True, help="Optuna trials (TPE), each a training run")
+    p.add_argument("--budget", type=int, required=True, help="env steps per trial")
+    p.add_argument("--episodes", type=int, default=8, help="tuning episodes scoring each trial (training-side seeds)")
+    p.add_argument("--config", default=None, help="YAML overriding configs/<algo>.yml, the settings trials start from")
+    p.add_argument("--out", required=True, help="tuning folder: trial-K/ run folders, tuning.json, best.yml (resumes)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=cmd_tune)
 
     p = sub.add_parser("eval", help="evaluate an agent on fixed evaluation seeds")
     common(p, "evaluation seed: episodes use seeds 2**31 + 10000 * SEED + i", env_required=False)
@@ -298,6 +334,8 @@ def build_parser() -> argparse.ArgumentParser:
 def _interrupted(args) -> str:
     """What Ctrl-C leaves behind, and the command that continues it."""
     command = "pam-envs " + shlex.join(args.argv)
+    if args.command == "tune" and Path(args.out).exists():
+        return f"interrupted; finished trials are kept and the tuning continues with the same command: {command}"
     if args.command == "train" and (Path(args.out) / "run.json").exists():
         return (
             f"interrupted; the run in {args.out} keeps its last checkpoint and resumes from it with "
@@ -309,7 +347,7 @@ def _interrupted(args) -> str:
 
 
 # the `training` extra's modules (a plain install evaluates and benchmarks the baselines without them)
-TRAINING_EXTRA = ("stable_baselines3", "torch", "cma", "matplotlib", "tqdm", "tensorboard")
+TRAINING_EXTRA = ("stable_baselines3", "torch", "cma", "matplotlib", "tqdm", "tensorboard", "optuna")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -9,6 +9,7 @@ pytest.importorskip("optuna")
 from pam_envs.training.evaluate import EVAL_SEED_BASE, MAX_EPISODES, eval_seeds  # noqa: E402
 from pam_envs.training.train import load_config  # noqa: E402
 from pam_envs.training.tune import to_config, tune, tuning_seeds  # noqa: E402
+from tests.training.cli_helpers import cli, one_error_line  # noqa: E402
 
 ENV = "PAM/MuscleBench-v2"
 SHORT = {"max_episode_steps": 40}
@@ -45,7 +46,12 @@ def test_best_yml_is_a_config_of_the_best_trial(tmp_path):
 
 @pytest.mark.parametrize(
     "kwargs, flag",
-    [({"algo": "ga"}, "--algo"), ({"trials": 0}, "--trials"), ({"episodes": 0}, "--episodes"), ({"budget": 0}, "--budget")],
+    [
+        ({"algo": "ga"}, "--algo"),
+        ({"trials": 0}, "--trials"),
+        ({"episodes": 0}, "--episodes"),
+        ({"budget": 0}, "--budget"),
+    ],
 )
 def test_bad_arguments_name_the_flag_and_write_nothing(tmp_path, kwargs, flag):
     args = {"env_id": ENV, "algo": "ppo", "trials": 1, "budget": 512, "out": tmp_path / "t"} | kwargs
@@ -62,3 +68,16 @@ def test_a_foreign_folder_is_refused(tmp_path):
     with pytest.raises(ValueError, match="another tuning"):
         tune(ENV, "ppo", 1, 1024, tmp_path / "t", seed=1, episodes=2, env_kwargs=SHORT, config=BASE, progress=False)
     assert run(tmp_path / "t", 1) == first
+
+
+def test_the_cli_tunes_and_its_bad_input_is_one_line(tmp_path):
+    config = tmp_path / "base.yml"
+    config.write_text("n_envs: 4\nnthread: 1\n")
+    args = ["tune", "--env", ENV, "--algo", "ppo", "--budget", 512, "--episodes", 2, "--config", config,
+            "--env-kwargs", "max_episode_steps=40", "--quiet"]
+    code, _, err = cli(*args, "--trials", 0, "--out", tmp_path / "bad")
+    one_error_line(code, err, "--trials")
+    assert not (tmp_path / "bad").exists()
+    code, out, _ = cli(*args, "--trials", 2, "--out", tmp_path / "t")
+    assert code == 0 and "best.yml" in out
+    assert len(json.loads((tmp_path / "t" / "tuning.json").read_text())["trials"]) == 2
