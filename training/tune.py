@@ -1,7 +1,7 @@
 """`tune`: hyperparameters of PPO, SAC or TD3 for one env, chosen by Optuna (as rl-zoo3 does) on
 training seeds only.
 
-Trial k samples settings from the algorithm's search space (`SPACES`: rl-zoo3's ranges, trimmed
+Trial k samples settings from the algorithm's search space (`search_spaces`: rl-zoo3's ranges, trimmed
 to what a few CPU cores train), trains ``budget`` env steps into ``OUT/trial-K/`` (a run folder of
 `pam-envs train`, resumable) and is scored by the trained policy's mean return over
 ``episodes`` tuning seeds (`tuning_seeds`): seeds of the training side of the seed space, never an
@@ -34,7 +34,8 @@ TUNING_SEED = 999_983  # tuning seeds are train_seed(TUNING_SEED, j): the traini
 FORMAT = "pam-envs tuning 1"
 
 
-def _spaces() -> dict:
+def search_spaces() -> dict:
+    """Per algorithm, the Optuna distribution of each tuned setting."""
     from optuna.distributions import CategoricalDistribution as Choice
     from optuna.distributions import FloatDistribution as Float
 
@@ -96,7 +97,7 @@ def _suggest(algo: str, seed: int, k: int, done: list[dict]) -> dict:
     """Trial k's settings: TPE seeded with (seed, k) over the finished trials `done`."""
     import optuna
 
-    space = _spaces()[algo]
+    space = search_spaces()[algo]
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     sampler = optuna.samplers.TPESampler(seed=int(seed) * 10_007 + k, n_startup_trials=5)
     study = optuna.create_study(direction="maximize", sampler=sampler)
@@ -141,7 +142,7 @@ def tune(
     episodes = _positive("--episodes", episodes, "tuning episodes per trial")
     env_kwargs = dict(env_kwargs or {})
     base = load_config(algo, env_id) if config is None else dict(config)
-    space = _spaces()[algo]
+    space = search_spaces()[algo]
     out = Path(out)
     if out.is_dir() and any(out.iterdir()) and not (out / "tuning.json").exists():
         raise ValueError(f"--out {out}: the folder is not empty and holds no tuning.json; give a new or empty folder")
