@@ -6,7 +6,8 @@ A robot module defines its `Task` and two one-line classes naming it:
     class KneeExoVectorEnv(PamVectorEnv): task_class = KneeExoTask
 
 Both take the robot's kwargs (passed to the task) and the common ones: `sensor_noise`,
-`latency` (s), `randomize`, `nthread`; `PamEnv` also `render_mode`, `width`, `height`.
+`latency` (s), `randomize`, the variations `supply_scale`, `drift` and `hysteresis_scale`
+(`pam_envs.envs.task.Variation`), `nthread`; `PamEnv` also `render_mode`, `width`, `height`.
 """
 
 from __future__ import annotations
@@ -76,29 +77,29 @@ class PamEnv(gym.Env, EzPickle):
         sensor_noise: float = 1.0,
         latency: float = 0.0,
         randomize: float = 0.0,
+        supply_scale: float = 1.0,
+        drift: float = 0.0,
+        hysteresis_scale: float = 1.0,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
         nthread: int = 1,
         **task_kwargs,
     ):
-        EzPickle.__init__(
-            self,
+        common: dict[str, Any] = dict(
             sensor_noise=sensor_noise,
             latency=latency,
             randomize=randomize,
-            render_mode=render_mode,
-            width=width,
-            height=height,
+            supply_scale=supply_scale,
+            drift=drift,
+            hysteresis_scale=hysteresis_scale,
             nthread=nthread,
-            **task_kwargs,
         )
+        EzPickle.__init__(self, render_mode=render_mode, width=width, height=height, **common, **task_kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.task = self.task_class(**task_kwargs)
-        self.batch = PamBatch(
-            self.task, 1, sensor_noise=sensor_noise, latency=latency, randomize=randomize, nthread=nthread
-        )
+        self.batch = PamBatch(self.task, 1, **common)
         self.physics = self.batch.physics
         self.model = self.physics.model
         self.dt = self.task.control_dt
@@ -177,6 +178,9 @@ class PamVectorEnv(VectorEnv):
         sensor_noise: float = 1.0,
         latency: float = 0.0,
         randomize: float = 0.0,
+        supply_scale: float = 1.0,
+        drift: float = 0.0,
+        hysteresis_scale: float = 1.0,
         nthread: int = 0,
         render_mode: str | None = None,
         width: int = 480,
@@ -194,6 +198,9 @@ class PamVectorEnv(VectorEnv):
             sensor_noise=sensor_noise,
             latency=latency,
             randomize=randomize,
+            supply_scale=supply_scale,
+            drift=drift,
+            hysteresis_scale=hysteresis_scale,
             nthread=nthread,
             max_episode_steps=max_episode_steps,
         )

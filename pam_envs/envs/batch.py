@@ -19,7 +19,7 @@ from gymnasium.utils import seeding
 
 from pam_envs.envs.physics import Physics, add_pam_actuators, whole_ratio
 from pam_envs.envs.sensors import Sensors
-from pam_envs.envs.task import Task
+from pam_envs.envs.task import Task, Variation
 from pam_envs.pneumatics.checks import in_range, non_negative
 
 
@@ -73,6 +73,9 @@ class PamBatch:
         latency: s, sensing delay, a whole number of control steps.
         randomize: relative spread of muscle and valve parameters in [0, 0.9], drawn per
             episode per world from that world's generator.
+        supply_scale, drift, hysteresis_scale: the robot's `Variation` (supply pressure factor,
+            muscle-strength drift, hysteresis-width factor), applied by the task's `make_bank`;
+            an episode's initial pressures above a lowered supply start at the supply.
         nthread: threads stepping the worlds (0: all cores).
         max_episode_steps: truncate each world after this many steps (None: never; the single
             env leaves it to Gymnasium's TimeLimit).
@@ -86,10 +89,14 @@ class PamBatch:
         sensor_noise: float = 1.0,
         latency: float = 0.0,
         randomize: float = 0.0,
+        supply_scale: float = 1.0,
+        drift: float = 0.0,
+        hysteresis_scale: float = 1.0,
         nthread: int = 0,
         max_episode_steps: int | None = None,
     ):
         self.task, self.worlds = task, check_worlds("worlds", worlds)
+        task.variation = Variation(supply_scale, drift, hysteresis_scale)
         self.sensor_noise = float(non_negative("sensor_noise", sensor_noise))
         self.randomize = float(in_range("randomize", randomize, 0.0, 0.9))
         self.control_dt = float(task.control_dt)
@@ -101,9 +108,15 @@ class PamBatch:
         add_pam_actuators(spec, task.pam_tendons)
         model = spec.compile()
         task.configure_model(model)
+        bank = task.make_bank(self.worlds)
+        if task.variation.hysteresis_scale != 1.0 and bank.hysteresis is None:
+            raise ValueError(
+                f"hysteresis_scale ({task.variation.hysteresis_scale:g}) does not apply: this robot's "
+                "muscles have no hysteresis (only 1 is accepted)"
+            )
         self.physics = Physics(
             model,
-            task.make_bank(self.worlds),
+            bank,
             task.pam_tendons,
             task.tendon_offset,
             task.pneumatic_dt,
@@ -144,6 +157,8 @@ class PamBatch:
         if self.randomize > 0:
             physics.bank.randomize(ids, world_rngs, self.randomize)
         pressure = task.initialize_episode(physics, ids, world_rngs)
+        if task.variation.supply_scale < 1.0:
+            pressure = np.minimum(pressure, physics.bank.supply_pressure)
         # the chambers' and the sensors' streams: children of each world's generator
         streams = [
             (np.random.default_rng(rng.integers(2**63)), np.random.default_rng(rng.integers(2**63)))

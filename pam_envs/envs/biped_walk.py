@@ -209,12 +209,13 @@ class BipedWalkTask(Task):
         return biped.build_spec(self.params)
 
     def make_bank(self, worlds: int) -> MuscleBank:
-        p = self.params
+        p, variation = self.params, self.variation
+        supply = variation.supply(p.supply_pressure)
         volume = biped.volume_law(p, legs=2)
         chamber = volume.volume(volume.rest_length) + p.dead_volume  # m^3 at rest
         proportional = ProportionalValve(
             N_PAM,
-            supply_pressure=p.supply_pressure,
+            supply_pressure=supply,
             rate_hz=p.valve_hz,
             area=np.tile(p.prop_area, 2),
             kp=p.prop_kp_per_volume * chamber,
@@ -223,7 +224,7 @@ class BipedWalkTask(Task):
         )
         solenoid = SwitchingValve.three_port(
             N_PAM,
-            supply_pressure=p.supply_pressure,
+            supply_pressure=supply,
             area=p.solenoid_area,
             switching_time=p.solenoid_switching,
             worlds=worlds,
@@ -232,9 +233,10 @@ class BipedWalkTask(Task):
             force_law=biped.force_law(p, legs=2),
             volume=volume,
             valves=[proportional, solenoid],
-            supply_pressure=p.supply_pressure,
+            supply_pressure=supply,
             dead_volume=p.dead_volume,
             damping=p.damping,
+            drift=variation.drift_model(N_PAM, worlds),
             worlds=worlds,
         )
 
@@ -451,7 +453,8 @@ class BipedWalkEnv(PamEnv):
     `hold_s` (s held before release, default 1.0, Li2025 §5.2.1), `air_cost` (1/g),
     `start_noise` (default 0.01), `params` (a `pam_envs.robots.biped.BipedParams`, default
     `biped.PARAMS`: the model is built from it), and the base's `sensor_noise`, `latency`,
-    `randomize`, `render_mode`.
+    `randomize`, `supply_scale` (both valves' supply), `drift`, `render_mode`; its muscles have no
+    hysteresis (`hysteresis_scale` 1 only).
 
     ## Paper metrics
     In `info["metrics"]` each step (Li2025 §6): `steps` (alternating touchdowns with forward

@@ -12,7 +12,6 @@ from pam_envs.envs.physics import Physics
 from pam_envs.envs.task import Task
 from pam_envs.pneumatics.bank import MuscleBank
 from pam_envs.pneumatics.checks import in_range
-from pam_envs.pneumatics.drift import ParameterDrift
 from pam_envs.pneumatics.straight_fiber import StraightFiber
 from pam_envs.pneumatics.valves import SwitchingValve
 from pam_envs.robots.cyclic_leg import (
@@ -29,7 +28,6 @@ from pam_envs.robots.cyclic_leg import (
 )
 
 MAX_TIP_LOAD = 2.0  # kg, the largest tip load accepted (4 x the paper's 0.5 kg)
-MAX_DRIFT = 0.5  # the largest relative std of the muscles' drift accepted
 START_NOISE = np.radians(0.2)  # rad, std of each joint's deviation from the rest posture at a reset
 SETTLE_SECONDS = 3.0  # s the leg hangs with every valve low to find its rest posture
 LOW, HIGH = 0, 1  # SwitchingValve.two_pressure's lines: P_l, P_h
@@ -244,8 +242,9 @@ class CyclicLegTask(Task):
     """The leg's valves, sensors and the paper's running evaluation value, per world.
 
     Attributes: `task_name` (the evaluation function, one of `TASKS`), `params` (the leg),
-    `tip_load` (kg), `drift_std`; after `bind`, `rest_angles` (θ1, θ2 of the nominal leg at
-    rest with every valve low, rad), the posture every episode starts from."""
+    `tip_load` (kg); after `bind`, `rest_angles` (θ1, θ2 of the leg at rest with every valve
+    low, its supply scaled, without drift or randomization, rad), the posture every episode
+    starts from."""
 
     model_xml = "cyclic_leg.xml"
     pam_tendons = PAM_NAMES
@@ -256,7 +255,6 @@ class CyclicLegTask(Task):
         self,
         task: str = "large",
         tip_load: float = 0.0,
-        drift: float = 0.0,
         params: CyclicLeg = LEG,
         hip_angle_from: str | None = None,
     ):
@@ -270,7 +268,6 @@ class CyclicLegTask(Task):
             params = dataclasses.replace(params, hip_angle_from=hip_angle_from)
         self.task_name, self.params = task, params
         self.tip_load = float(in_range("tip_load (kg)", tip_load, 0.0, MAX_TIP_LOAD))
-        self.drift_std = float(in_range("drift", drift, 0.0, MAX_DRIFT))
         self.control_dt, self.pneumatic_dt = params.control_dt, params.pneumatic_dt
         self.tendon_offset = params.tendon_offsets
         self._width_max = np.array(max_widths(params))  # X_max, Y_max (m), Tomori2018 eq. 4-6
@@ -312,24 +309,26 @@ class CyclicLegTask(Task):
         set_tip_load(model, self.tip_load, self.params)
 
     def _bank(self, worlds: int, drift: bool) -> MuscleBank:
-        leg = self.params
+        """The leg's muscles and valves; `supply_scale` scales both regulated lines (the leg's
+        supply: the regulators feeding them are outside the model)."""
+        leg, variation = self.params, self.variation
         return MuscleBank(
             force_law=make_muscles(4, leg),
             volume=make_muscles(4, leg),
             valves=[
                 SwitchingValve.two_pressure(
                     4,
-                    p_low=leg.p_low,
-                    p_high=leg.p_high,
+                    p_low=variation.supply(leg.p_low),
+                    p_high=variation.supply(leg.p_high),
                     area=leg.valve_area,
                     switching_time=leg.valve_switching_time,
                     worlds=worlds,
                 )
             ],
-            supply_pressure=leg.p_high,
+            supply_pressure=variation.supply(leg.p_high),
             dead_volume=leg.dead_volume,
             damping=leg.pam_damping,
-            drift=ParameterDrift(4, self.drift_std, worlds=worlds) if drift and self.drift_std > 0 else None,
+            drift=variation.drift_model(4, worlds) if drift else None,
             worlds=worlds,
         )
 
@@ -348,7 +347,7 @@ class CyclicLegTask(Task):
         self.rest_angles = self._settle(model)
 
     def _settle(self, model: mujoco.MjModel) -> np.ndarray:
-        """The rest posture (θ1, θ2), rad, of the nominal leg (no drift, no randomization) hanging
+        """The rest posture (θ1, θ2), rad, of the leg (its supply scaled; no drift, no randomization) hanging
         with every valve low for `SETTLE_SECONDS` from the middle of the ranges."""
         physics = Physics(
             model,
@@ -362,7 +361,8 @@ class CyclicLegTask(Task):
         world = np.array([0])
         physics.reset(world)
         physics.qpos[0, self._joints] = self.params.mid_angles
-        physics.start_muscles(world, np.full((1, 4), self.params.p_low), [np.random.default_rng(0)])
+        low = np.full((1, 4), self.variation.supply(self.params.p_low))
+        physics.start_muscles(world, low, [np.random.default_rng(0)])
         physics.bank.valves[0].set_command(np.full((1, 4), LOW))
         physics.step(int(round(SETTLE_SECONDS / self.pneumatic_dt)))
         return physics.qpos[0, self._joints].copy()
@@ -374,7 +374,7 @@ class CyclicLegTask(Task):
         self._high[ids], self._time[ids], self._f[ids] = False, 0.0, 0.0
         tip = self._tip(physics)[ids]
         self._tip_min[ids], self._tip_max[ids], self._widths[ids] = tip, tip, 0.0
-        return np.full((len(ids), 4), self.params.p_low)
+        return np.full((len(ids), 4), self.variation.supply(self.params.p_low))
 
     def _tip(self, physics) -> np.ndarray:
         """Tip (x, y) of every world from its exact joint angles, (W, 2), m."""
@@ -461,21 +461,23 @@ class CyclicLegEnv(PamEnv):
     vertical).
 
     ## Starting State
-    All valves low, the leg at rest in its P_l equilibrium under gravity (the nominal leg's,
-    computed when the env is built), both angles perturbed by N(0, 0.2°).
+    All valves low, the leg at rest in its P_l equilibrium under gravity (the nominal leg's with
+    its `supply_scale`, computed when the env is built), both angles perturbed by N(0, 0.2°).
 
     ## Episode End
     No termination; the trial lasts 15 s (Tomori2018 §5.2): `max_episode_steps=1500` at 100 Hz.
 
     ## Arguments
     `task` in ("large", "horizontal", "vertical"); `tip_load` (kg, 0 to 2; Tomori2018 §5.3 uses
-    0.5); `drift` (0 to 0.5, 0 = off: relative std of a slow random drift of each PAM's strength,
-    60 s correlation time; each trial starts from a fresh draw, the time variation Tomori2018 §5.2
-    blames for the GA's non-monotone progress); `hip_angle_from` ("horizontal" or "vertical",
+    0.5); `hip_angle_from` ("horizontal" or "vertical",
     default the leg's: where θ1 is measured from, `pam_envs.robots.cyclic_leg`; the joint
     angles observed are θ1, θ2 in that convention); `params` (a `pam_envs.robots.cyclic_leg.CyclicLeg`,
     default `LEG`: the leg's geometry, muscles, valves and rates; the model is built from it); and
-    the base's `sensor_noise`, `latency` (s), `randomize`, `render_mode`.
+    the base's `sensor_noise`, `latency` (s), `randomize`, `drift` (0 to 0.5, 0 = off: relative
+    std of a slow random drift of each PAM's strength, 60 s correlation time; each trial starts
+    from a fresh draw, the time variation Tomori2018 §5.2 blames for the GA's non-monotone
+    progress), `supply_scale` (on both regulated lines P_l, P_h: the leg's supply), `render_mode`;
+    its muscles have no hysteresis (`hysteresis_scale` 1 only).
 
     ## Paper metrics
     `f` (the evaluation value of the task), `width_x_m`, `width_y_m` (X, Y). The paper plots f per

@@ -1,5 +1,7 @@
 """PAM/KneeExo-v1: the pneumatic knee exoskeleton of Chandrapal2011 §7.2-7.7."""
 
+import dataclasses
+
 import mujoco
 import numpy as np
 from gymnasium import spaces
@@ -203,14 +205,16 @@ class KneeExoTask(Task):
         mujoco.mj_setConst(m, mujoco.MjData(m))
 
     def make_bank(self, worlds: int) -> MuscleBank:
-        n, muscle = len(self.pam_tendons), self.muscle
+        n, muscle, variation = len(self.pam_tendons), self.muscle, self.variation
+        exo = dataclasses.replace(self.params, supply_pressure=variation.supply(self.params.supply_pressure))
         return MuscleBank(
             force_law=make_force_law(muscle, n),
             volume=BraidVolume(np.full(n, muscle.rest_length), muscle.inner_radius, muscle.braid_angle),
-            valves=[make_valves(n, worlds, self.params)],
-            supply_pressure=self.params.supply_pressure,
-            dead_volume=self.params.dead_volume,
+            valves=[make_valves(n, worlds, exo)],
+            supply_pressure=exo.supply_pressure,
+            dead_volume=exo.dead_volume,
             damping=muscle.damping,
+            drift=variation.drift_model(n, worlds),
             worlds=worlds,
         )
 
@@ -418,7 +422,8 @@ class KneeExoEnv(PamEnv):
     0.3, `assist`), `muscles` ("mas10", default: the first prototype's MAS-10-N290; "mas5x2": the
     second prototype's two 5 mm muscles side by side, fed by the same valves), `params` (the
     exoskeleton, `robots.knee_exo.KneeExo`), `user` (`robots.knee_exo.WalkingUser`), and the
-    base's `sensor_noise`, `latency` (s), `randomize`, `render_mode`, `nthread`.
+    base's `sensor_noise`, `latency` (s), `randomize`, `supply_scale` (the inlet valve's supply),
+    `drift`, `render_mode`, `nthread`; its muscle has no hysteresis (`hysteresis_scale` 1 only).
 
     ## Paper metrics
     In `info["metrics"]`: `tracking_rmse_pct` (RMS of ε_ref - ε, percentage points, over the

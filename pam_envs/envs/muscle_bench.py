@@ -9,10 +9,8 @@ from pam_envs.envs.layout import Field, ObservationLayout
 from pam_envs.envs.task import Task
 from pam_envs.pneumatics.bank import MuscleBank
 from pam_envs.pneumatics.checks import non_negative
-from pam_envs.pneumatics.drift import ParameterDrift
 from pam_envs.pneumatics.festo_dmsp import FestoDMSP
 from pam_envs.pneumatics.force_laws import ChouTondu, ForceLaw, IdentifiedPAM, StaticPAM, TabulatedPAM
-from pam_envs.pneumatics.hysteresis import MaxwellSlip
 from pam_envs.pneumatics.valves import PressureRegulator, ProportionalValve, PWMValvePair, SwitchingValve
 from pam_envs.pneumatics.volume import LinearVolume
 from pam_envs.robots.muscle_bench import BENCH, MUSCLE, RIG, JointRig
@@ -129,13 +127,11 @@ class MuscleBenchTask(Task):
         force_law: str = "tondu",
         valve: str = "regulator",
         hysteresis: float = MUSCLE.hysteresis,
-        drift: float = 0.0,
     ):
         if valve not in VALVES:
             raise ValueError(f"valve must be one of {VALVES}, got {valve!r}")
         self.force_law_kind, self.valve_kind = force_law, valve
         self.hysteresis_width = float(non_negative("hysteresis (N)", hysteresis))
-        self.drift_std = float(non_negative("drift", drift))
         self._max_force = make_force_law(force_law)  # the reference's ceiling, nominal muscle
         # valve flows and chamber integration at 1 ms; a regulator's exact lag needs no substeps,
         # nor does the hysteresis (Maxwell slip is rate-independent and the regulator's pressure
@@ -153,15 +149,16 @@ class MuscleBenchTask(Task):
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
 
     def make_bank(self, worlds):
-        supply = BENCH.supply_pressure
+        variation = self.variation
+        supply = variation.supply(BENCH.supply_pressure)
         return MuscleBank(
             force_law=make_force_law(self.force_law_kind),
             volume=LinearVolume(MUSCLE.rest_volume, 1.0, MUSCLE.rest_length),
             valves=[make_valve(self.valve_kind, supply, worlds)],
             supply_pressure=supply,
             dead_volume=BENCH.tube_dead_volume,
-            hysteresis=MaxwellSlip(1, self.hysteresis_width, worlds=worlds) if self.hysteresis_width > 0 else None,
-            drift=ParameterDrift(1, self.drift_std, worlds=worlds) if self.drift_std > 0 else None,
+            hysteresis=variation.hysteresis_model(1, self.hysteresis_width, worlds),
+            drift=variation.drift_model(1, worlds),
             worlds=worlds,
         )
 
@@ -289,9 +286,10 @@ class MuscleBenchEnv(PamEnv):
     `force_law` in `FORCE_LAWS` (default "tondu": Chou's law with Tondu's end correction, a law
     other than the eq. 12-13 that `pam_envs.identify` fits; see `make_force_law`), `valve` in
     `VALVES` (default "regulator", Chandrapal2011 eq. 7.3), `hysteresis` (N, Maxwell-slip loop
-    width, default `SiliconePAM.hysteresis` = 10 N, 0 = off),
-    `drift` (relative std of a slow drift of the muscle's strength, 0 = off), and the base's
-    `sensor_noise`, `latency` (s), `randomize`, `render_mode`.
+    width, default `SiliconePAM.hysteresis` = 10 N, 0 = off), and the base's `sensor_noise`,
+    `latency` (s), `randomize`, `supply_scale` (the rig's supply and its valve's), `drift`
+    (relative std of a slow drift of the muscle's strength, 0 = off), `hysteresis_scale` (on
+    `hysteresis`), `render_mode`.
 
     ## Paper metrics
     `force_rmse_n` (force-tracking error, N), `force_max_error_n`. The paper reports the
@@ -397,7 +395,8 @@ class JointRigTask(Task):
         return mujoco.MjSpec.from_string(xml)
 
     def make_bank(self, worlds):
-        supply = BENCH.supply_pressure
+        variation = self.variation
+        supply = variation.supply(BENCH.supply_pressure)
         return MuscleBank(
             force_law=make_force_law(self.force_law_kind, n=2),
             volume=LinearVolume(MUSCLE.rest_volume, 1.0, np.full(2, MUSCLE.rest_length)),
@@ -406,7 +405,8 @@ class JointRigTask(Task):
             ],
             supply_pressure=supply,
             dead_volume=BENCH.tube_dead_volume,
-            hysteresis=MaxwellSlip(2, self.hysteresis_width, worlds=worlds) if self.hysteresis_width > 0 else None,
+            hysteresis=variation.hysteresis_model(2, self.hysteresis_width, worlds),
+            drift=variation.drift_model(2, worlds),
             worlds=worlds,
         )
 
@@ -455,7 +455,7 @@ class JointRigEnv(PamEnv):
     `force_law` (as `MuscleBenchEnv`, default "tondu"), `hysteresis` (N, default 10),
     `link_mass` (kg, default `RIG.link_mass`; 0: no gravity), and the base's `sensor_noise`,
     `latency`, `randomize` (the two muscles' strengths drawn apart, as two hand-made muscles
-    differ), `render_mode`.
+    differ), `supply_scale`, `drift`, `hysteresis_scale`, `render_mode`.
 
     ## Version History
     v0: first release (not registered: `JointRigEnv(...)` / `JointRigVectorEnv(num_envs, ...)`).

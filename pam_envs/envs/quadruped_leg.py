@@ -211,17 +211,17 @@ class QuadrupedLegTask(Task):
         model.body("forebody").mass[0] = self.leg.slider_mass
 
     def make_bank(self, worlds: int) -> MuscleBank:
-        leg = self.leg
+        leg, variation = self.leg, self.variation
+        supply = variation.supply(leg.supply_pressure)
         return MuscleBank(
             force_law=leg.force_law(),
             volume=leg.volume_law(),
             valves=[
-                PressureRegulator(
-                    4, supply_pressure=leg.supply_pressure, time_constant=leg.regulator_time_constant, worlds=worlds
-                )
+                PressureRegulator(4, supply_pressure=supply, time_constant=leg.regulator_time_constant, worlds=worlds)
             ],
-            supply_pressure=leg.supply_pressure,
+            supply_pressure=supply,
             dead_volume=leg.regulator_dead_volume,
+            drift=variation.drift_model(4, worlds),
             worlds=worlds,
         )
 
@@ -601,7 +601,8 @@ class QuadrupedLegEnv(PamEnv):
     target in [0.005, 0.5]; `stiffness_segment` s; `body_mass` kg on the slider in (0, 2.4]
     (default `params.slider_mass`, Lei2017 eq. 4's m1 / 4; 1.2 the whole forebody); `params` the
     leg's numbers (`QuadrupedLeg`, default `LEG`); the base's `sensor_noise`, `latency` (s),
-    `randomize`, `render_mode`, `nthread`.
+    `randomize`, `supply_scale` (the regulators' supply), `drift`, `render_mode`, `nthread`; its
+    muscles have no hysteresis (`hysteresis_scale` 1 only).
 
     ## Paper metrics
     `peak_grf_n` (peak ground reaction force, N, of its 20 ms moving mean, sampled at 500 Hz),

@@ -20,6 +20,7 @@ The step of the env (`pam_envs.envs.batch.PamBatch`), per control step:
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -29,6 +30,56 @@ from pam_envs.assets import path as asset_path
 from pam_envs.envs.layout import ObservationLayout
 from pam_envs.envs.physics import Physics
 from pam_envs.pneumatics.bank import MuscleBank
+from pam_envs.pneumatics.checks import in_range
+from pam_envs.pneumatics.drift import ParameterDrift
+from pam_envs.pneumatics.hysteresis import MaxwellSlip
+
+SUPPLY_SCALE_RANGE = (0.5, 1.5)  # supply_scale accepted: from half the rated supply to 1.5 x
+MAX_DRIFT = 0.5  # the largest relative std of the muscles' drift accepted
+HYSTERESIS_SCALE_RANGE = (0.0, 10.0)  # hysteresis_scale accepted (0: no hysteresis)
+
+
+@dataclass(frozen=True)
+class Variation:
+    """The variations every robot accepts as env kwargs (besides `sensor_noise`, `latency` and
+    `randomize`, which `PamBatch` applies itself); the defaults leave every robot as it is, bit
+    for bit. A task's `make_bank` applies them through the methods below.
+
+    Args:
+        supply_scale: factor on every supply line of the robot's valves (gauge pressures, e.g.
+            a regulated line the valves switch to) and on the bank's bound, in [0.5, 1.5]; the
+            commands keep their nominal range (a command above the lowered supply saturates).
+        drift: relative std of a slow random walk of each muscle's strength (`ParameterDrift`,
+            60 s correlation time; Tomori2018 §5.2 blames time-varying PAMs), in [0, 0.5], 0: off.
+        hysteresis_scale: factor on the width of the muscles' Maxwell-slip hysteresis loop, in
+            [0, 10]; a robot whose muscles have no hysteresis accepts only 1.
+    """
+
+    supply_scale: float = 1.0
+    drift: float = 0.0
+    hysteresis_scale: float = 1.0
+
+    def __post_init__(self):
+        low, high = SUPPLY_SCALE_RANGE
+        object.__setattr__(self, "supply_scale", float(in_range("supply_scale", self.supply_scale, low, high)))
+        object.__setattr__(self, "drift", float(in_range("drift", self.drift, 0.0, MAX_DRIFT)))
+        low, high = HYSTERESIS_SCALE_RANGE
+        scale = float(in_range("hysteresis_scale", self.hysteresis_scale, low, high))
+        object.__setattr__(self, "hysteresis_scale", scale)
+
+    def supply(self, pressure):
+        """A supply (line) pressure, gauge Pa (scalar or array), scaled."""
+        return pressure * self.supply_scale
+
+    def drift_model(self, n: int, worlds: int) -> ParameterDrift | None:
+        """The drift of n muscles in `worlds` worlds (None when off)."""
+        return ParameterDrift(n, self.drift, worlds=worlds) if self.drift > 0 else None
+
+    def hysteresis_model(self, n: int, width: float, worlds: int) -> MaxwellSlip | None:
+        """The Maxwell-slip hysteresis of n muscles whose nominal loop width is `width` (N), scaled
+        (None when the width is 0)."""
+        width = width * self.hysteresis_scale
+        return MaxwellSlip(n, width, worlds=worlds) if width > 0 else None
 
 
 class Task:
@@ -42,6 +93,8 @@ class Task:
         camera_name: the camera `render()` uses (None: free camera).
     Instance attributes set in `__init__`: `layout` (ObservationLayout), `action_space` (one
     world's Box), `noise_std` (std of each `sense()` entry at sensor_noise=1), `metric_names`.
+    `variation` (`Variation`, set by `PamBatch` before `make_bank`): what `make_bank` (and the
+    episodes' initial pressures) apply.
     """
 
     model_xml: str
@@ -55,6 +108,7 @@ class Task:
     action_space: spaces.Box
     noise_std: np.ndarray
     metric_names: tuple[str, ...]
+    variation: Variation = Variation()
 
     # --- the model --------------------------------------------------------------------------------
     def build_spec(self) -> mujoco.MjSpec:
@@ -66,6 +120,7 @@ class Task:
         """Write the robot's constants into the compiled model, before the worlds copy it."""
 
     def make_bank(self, worlds: int) -> MuscleBank:
+        """The muscles and valves of `worlds` worlds, with `self.variation` applied."""
         raise NotImplementedError
 
     def bind(self, physics: Physics) -> None:

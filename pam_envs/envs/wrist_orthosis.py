@@ -13,7 +13,6 @@ from pam_envs.envs.physics import Physics
 from pam_envs.envs.task import Task
 from pam_envs.pneumatics.bank import MuscleBank
 from pam_envs.pneumatics.checks import in_range
-from pam_envs.pneumatics.hysteresis import MaxwellSlip
 from pam_envs.pneumatics.valves import PWMValvePair
 from pam_envs.pneumatics.volume import LinearVolume
 from pam_envs.robots.wrist_orthosis import (
@@ -115,10 +114,11 @@ class WristOrthosisTask(Task):
         return spec
 
     def make_bank(self, worlds: int) -> MuscleBank:
-        p = self.params
+        p, variation = self.params, self.variation
+        supply = variation.supply(p.supply_pressure)
         valves = PWMValvePair(
             2,
-            supply_pressure=p.supply_pressure,
+            supply_pressure=supply,
             pwm_hz=p.pwm_hz,
             t1=p.valve_delay,
             t2=p.valve_travel,
@@ -127,14 +127,14 @@ class WristOrthosisTask(Task):
             flow="sqrt",
             worlds=worlds,
         )
-        hysteresis = MaxwellSlip(2, self.hysteresis_width, worlds=worlds) if self.hysteresis_width > 0 else None
         return MuscleBank(
             p.force_law(2),
             LinearVolume(p.muscle_volume, p.volume_growth, p.muscle_length),
             [valves],
-            supply_pressure=p.supply_pressure,
+            supply_pressure=supply,
             dead_volume=p.reservoir_volume,
-            hysteresis=hysteresis,
+            hysteresis=variation.hysteresis_model(2, self.hysteresis_width, worlds),
+            drift=variation.drift_model(2, worlds),
             worlds=worlds,
         )
 
@@ -307,7 +307,8 @@ class WristOrthosisEnv(PamEnv):
     + flexion, in [-20, 20], default 0); `hysteresis`: half-width of the muscles' force
     hysteresis (N in [0, 500], `MaxwellSlip`, default `params.hysteresis` = 40, 0 = off);
     `params`: the `WristOrthosis` (default `ROBOT`); the base's `sensor_noise`, `latency` (s),
-    `randomize`, `render_mode`.
+    `randomize`, `supply_scale` (the PWM valves' supply), `drift`, `hysteresis_scale` (on
+    `hysteresis`), `render_mode`.
 
     ## Paper metrics
     `angle_rmse_deg` (paper: "mean squared error of the angle control is 6°", §IV),
