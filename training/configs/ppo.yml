@@ -16,5 +16,16 @@ default:
   gae_lambda: 0.95
   ent_coef: 0.0
   policy_kwargs: {net_arch: [64, 64]}
+# Tuned: `pam-envs tune --env PAM/CyclicLeg-v2 --algo ppo --trials 12 --budget 150000` (seed 0,
+# 8 tuning seeds of the training side): trial 8 of 12, f 0.486 on them (the other trials
+# 0.21-0.45). The return is the trial's f (Tomori2018 eq. 4-6), earned over 1500 steps.
 PAM/CyclicLeg-v2:
-  gamma: 0.995  # the return is the trial's f (Tomori2018 eq. 4-6), earned over 1500 steps
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 20
+  learning_rate: 8.145644301974573e-05
+  gamma: 0.98
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 1.3950645531227023e-05
+  policy_kwargs: {net_arch: [256, 256]}
