@@ -3,7 +3,12 @@ leaderboard. Jobs (one evaluation or one training run each) run on a backend (`b
 processes, or Ray tasks); the results do not depend on it. Each result is written once:
 re-running an interrupted bench skips finished jobs and resumes unfinished training runs from
 their checkpoints. A training job also writes ``timing.json`` (its wall time, kept out of
-eval.json, which is the same on every backend)."""
+eval.json, which is the same on every backend).
+
+Robustness track (a preset's `robustness_seeds`): each agent but `random` is evaluated under every
+variant of its env (`variants`) on its own evaluation seeds, one job per (agent, seed, variant),
+into ``<out>/<env>/robustness/<agent>/seed<k>/<variant>.json``; the trained agents' jobs run once
+their training jobs have finished."""
 
 from __future__ import annotations
 
@@ -18,6 +23,9 @@ from .leaderboard import slug, write_leaderboard
 from .presets import Preset
 from .runs import atomic_write_json, package_versions, progress_bar, read_json
 from .train import load_config, train, validate
+from .variants import env_variants, variant_kwargs
+
+ROBUSTNESS = "robustness"  # the folder of an env's robustness results
 
 
 def _eval_job(env_id: str, agent: str, seed: int, episodes: int, env_kwargs: dict, trajectory: bool, path: Path) -> str:
@@ -74,9 +82,55 @@ def _finished(path: Path, env_kwargs: dict) -> bool:
     return True
 
 
+def variant_file(variant: str) -> str:
+    """The file name of a variant's result (``supply_-20%`` -> ``supply_-20pct.json``)."""
+    return f"{variant.replace('%', 'pct')}.json"
+
+
+def robustness_path(out: Path, env_id: str, label: str, seed: int, variant: str) -> Path:
+    return out / slug(env_id) / ROBUSTNESS / slug(label) / f"seed{seed}" / variant_file(variant)
+
+
+def _robustness_job(
+    env_id: str, agent: str, label: str, seed: int, episodes: int, variant: str, env_kwargs: dict, path: Path
+) -> str:
+    result = evaluate(env_id, agent, episodes, seed, env_kwargs=env_kwargs, workers=1)
+    atomic_write_json(path, result | {"label": label, "variant": variant, "versions": package_versions()})
+    return f"{env_id} {label} seed {seed} {variant}: {result['mean_return']:.4g}"
+
+
+def robustness_jobs(
+    preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None = None, trained: bool = False
+) -> list[tuple]:
+    """The unfinished robustness jobs of `preset`: its baselines' (or, with `trained`, its trained
+    agents' of `algos`: they need those runs finished) under every variant but `nominal` (that is
+    the agent's own evaluation), for each of `preset.robustness_seeds`."""
+    todo = []
+    for env_id in env_ids:
+        base = preset.kwargs(env_id)
+        if trained:
+            agents = [algo for algo, _ in preset.train if algos is None or algo in algos]
+        else:
+            agents = [f"baseline:{name}" for name in baseline_names(env_id)]
+        for label in agents:
+            for seed in preset.robustness_seeds:
+                spec = str(out / slug(env_id) / label / f"seed{seed}") if trained else label
+                for variant in env_variants(env_id):
+                    if variant == "nominal":
+                        continue
+                    kwargs = variant_kwargs(env_id, variant, base)
+                    path = robustness_path(out, env_id, label, seed, variant)
+                    if not _finished(path, kwargs):
+                        todo.append(
+                            (_robustness_job, (env_id, spec, label, seed, preset.eval_episodes, variant, kwargs, path))
+                        )
+    return todo
+
+
 def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None = None) -> list[tuple]:
-    """The unfinished jobs of `preset` (only the trained agents of `algos`, if given): (function,
-    args) pairs, training first (the long ones)."""
+    """The unfinished jobs of `preset` (only the trained agents of `algos`, if given) that need no
+    other job: (function, args) pairs, training first (the long ones), then evaluations and the
+    baselines' robustness jobs (the trained agents' ones: `robustness_jobs(..., trained=True)`)."""
     todo, evals = [], []
     for env_id in env_ids:
         env_dir, env_kwargs = out / slug(env_id), preset.kwargs(env_id)
@@ -121,7 +175,7 @@ def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None 
                             ),
                         )
                     )
-    return todo + evals
+    return todo + evals + robustness_jobs(preset, out, env_ids, algos)
 
 
 def bench(
@@ -145,12 +199,13 @@ def bench(
         raise ValueError(f"--out {out}: is a file, not a results folder")
     env_ids = available_env_ids() if env_ids is None else env_ids
     todo = jobs(preset, out, env_ids, algos)
+    later = robustness_jobs(preset, out, env_ids, algos, trained=True)
     workers = check_workers(workers)
     for fn, args in todo:  # every run folder is checked before any job writes (another run, pickles)
         if fn is _train_job:
             env_id, algo, seed, budget, config, episodes, env_kwargs, _, run_dir = args
             validate(env_id, algo, seed, budget, run_dir, config, env_kwargs, episodes, 1)
-    bar = progress_bar(progress, len(todo), 0, f"bench {preset.name} ({backend})", "job")
+    bar = progress_bar(progress, len(todo) + len(later), 0, f"bench {preset.name} ({backend})", "job")
 
     def finished(message: str) -> None:
         if bar is not None:
@@ -159,6 +214,8 @@ def bench(
 
     try:
         run_jobs(todo, backend, workers, address, finished)
+        if later:  # the trained agents' robustness: their run folders are finished now
+            run_jobs(later, backend, workers, address, finished)
     finally:
         if bar is not None:
             bar.close()

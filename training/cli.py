@@ -1,4 +1,4 @@
-"""The `pam-envs` console script: list, train, tune, eval, bench, export. `pam-envs COMMAND --help` for each.
+"""The `pam-envs` console script: list, variants, train, tune, eval, bench, export. `pam-envs COMMAND --help` for each.
 
 Errors: every expected failure (a bad argument, a bad file, a run folder that cannot be used)
 prints one line ``pam-envs: error: <the argument or file>: <what>`` on stderr and exits with 2;
@@ -72,6 +72,14 @@ def cmd_list(args) -> None:
     print(f"algorithms: {', '.join(ALGOS)}")
     print("agents: random, baseline:NAME, or a run folder of `pam-envs train`")
     print(f"bench presets: {', '.join(PRESETS)}")
+
+
+def cmd_variants(args) -> None:
+    from .leaderboard import markdown_table
+    from .variants import variant_table
+
+    print("robustness variants (pam_envs.training.variants): env kwargs per env, a dash: does not apply")
+    print(markdown_table(*variant_table()))
 
 
 def cmd_train(args) -> None:
@@ -233,6 +241,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("list", help="envs, their baselines, algorithms")
     p.set_defaults(func=cmd_list)
+
+    p = sub.add_parser("variants", help="the robustness track's variants: env kwargs per env")
+    p.set_defaults(func=cmd_variants)
 
     def common(p, seed_help, env_required=True, workers=True):
         p.add_argument(

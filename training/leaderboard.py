@@ -6,7 +6,14 @@ plus ``run.json``, ``curve.csv`` and ``timing.json`` of trained runs):
                        env kwargs, package versions, seeds, wall times and run folders
 ``leaderboard.html``   the tables and the plots (it links the PNG files; nothing embedded)
 ``leaderboard-plots/`` PNGs per env: scores with 95 % CIs, learning curves, one trajectory
-                       (observations and actions by name and unit, from the env's layout)
+                       (observations and actions by name and unit, from the env's layout), the
+                       robustness heat map
+
+Robustness (``<out>/<env>/robustness/<agent>/seed<k>/<variant>.json``, `training.variants`): a
+table per env of its paper metric per agent per variant (mean over the robustness seeds, 3
+significant figures; `nominal` is the agent's own evaluation of those seeds; a dash where the
+variant does not apply or was not run), and a heat map of each variant's metric relative to
+nominal; the variants' definitions head the page.
 
 Return column: mean over seeds of each seed's mean evaluation return, ± the 95 % t interval over
 seeds, both to 3 significant figures (the interval at most to the mean's last digit). Metric
@@ -31,8 +38,10 @@ import numpy as np
 
 from .evaluate import mean_ci95
 from .runs import RunDir, atomic_write_json, atomic_write_text
+from .variants import METRICS, NAMES, env_variants, variant_table
 
 PLOTS = "plots"  # the plot folder of a Markdown file `X.md` is `X-plots/`
+Robustness = dict[str, dict[str, float | None]]  # agent label -> variant -> the env's paper metric
 VERSION_KEYS = ("python", "numpy", "mujoco", "gymnasium", "stable-baselines3", "torch", "pam-envs")
 
 
@@ -233,7 +242,82 @@ def env_records(out: Path, env_id: str, groups: dict[str, list[dict]]) -> list[d
     return records
 
 
-def _markdown_table(header: list[str], rows: list[list[str]]) -> str:
+def load_robustness(out: Path, env_id: str) -> dict[str, dict[str, list[dict]]]:
+    """agent label -> variant -> its robustness results (one per seed, sorted by seed)."""
+    groups: dict[str, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
+    for path in sorted((out / slug(env_id) / "robustness").glob("*/seed*/*.json")):
+        result = json.loads(path.read_text())
+        groups[result["label"]][result["variant"]].append(result)
+    return {label: {v: sorted(rs, key=lambda r: r["seed"]) for v, rs in by.items()} for label, by in groups.items()}
+
+
+def robustness_values(
+    env_id: str, groups: dict[str, list[dict]], robust: dict[str, dict[str, list[dict]]]
+) -> Robustness:
+    """agent label -> variant -> the env's paper metric, mean over the seeds the agent was
+    evaluated under variants with (`nominal`: its own evaluation of those seeds); None where the
+    variant does not apply, was not run, or the metric does not apply (NaN). Agents in the main
+    table's order."""
+    metric = METRICS[env_id][0]
+    variants = env_variants(env_id)
+    out: Robustness = {}
+    for label in [k for k in _ranked(groups) if k in robust]:
+        seeds = sorted({r["seed"] for rs in robust[label].values() for r in rs})
+        runs = dict(robust[label], nominal=[r for r in groups[label] if r["seed"] in seeds])
+        row: dict[str, float | None] = {}
+        for name in NAMES:
+            value = _metric_mean(runs[name], metric) if name in variants and runs.get(name) else None
+            row[name] = _finite_or_none(value)
+        out[label] = row
+    return out
+
+
+def robustness_table(env_id: str, values: Robustness) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of an env's robustness table (`robustness_values`), 3 significant figures."""
+    header = ["agent"] + list(NAMES)
+    rows = [[label] + ["-" if row[n] is None else fmt(row[n]) for n in NAMES] for label, row in values.items()]
+    return header, rows
+
+
+def relative_to_nominal(values: Robustness, higher_is_better: bool) -> np.ndarray:
+    """(agents, variants) of each variant's metric over the agent's nominal one, oriented so that
+    > 1 is better (the inverse ratio for a metric where lower is better); NaN where either is
+    missing or the nominal one is 0."""
+    table = np.full((len(values), len(NAMES)), np.nan)
+    for i, row in enumerate(values.values()):
+        nominal = row["nominal"]
+        for j, name in enumerate(NAMES):
+            value = row[name]
+            if value is None or nominal is None or nominal == 0 or (value == 0 and not higher_is_better):
+                continue
+            table[i, j] = value / nominal if higher_is_better else nominal / value
+    return table
+
+
+def _robustness_plot(env_id: str, values: Robustness, path: Path) -> str:
+    """Heat map of `relative_to_nominal` (log scale, green better, red worse, grey: a dash)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    metric, higher = METRICS[env_id]
+    ratio = relative_to_nominal(values, higher)
+    fig, ax = plt.subplots(figsize=(1.0 * len(NAMES) + 2.5, 0.45 * len(values) + 1.6))
+    cmap = plt.get_cmap("RdYlGn").with_extremes(bad="#dddddd")
+    image = ax.imshow(np.ma.masked_invalid(ratio), cmap=cmap, norm=LogNorm(0.5, 2.0), aspect="auto")
+    for (i, j), r in np.ndenumerate(ratio):
+        ax.text(j, i, "-" if np.isnan(r) else fmt(r), ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(len(NAMES)), NAMES, rotation=30, ha="right", fontsize=8)
+    ax.set_yticks(range(len(values)), list(values), fontsize=8)
+    better = "variant / nominal" if higher else "nominal / variant"
+    ticks = (0.5, 0.7, 1.0, 1.4, 2.0)
+    bar = fig.colorbar(image, ax=ax, label=f"{better} (> 1: better)")
+    bar.ax.minorticks_off()
+    bar.set_ticks(ticks, labels=[f"{t:g}" for t in ticks])
+    ax.set_title(f"{env_id}: {metric} under each variant, relative to nominal", fontsize=9)
+    return _save(fig, path)
+
+
+def markdown_table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
 
@@ -378,9 +462,10 @@ def _trajectory_plot(env_id: str, groups: dict[str, list[dict]], path: Path) -> 
     return _save(fig, path)
 
 
-def plots(env_id: str, groups: dict[str, list[dict]], folder: Path) -> list[str]:
+def plots(env_id: str, groups: dict[str, list[dict]], folder: Path, robustness: Robustness | None = None) -> list[str]:
     """Write the env's PNGs into `folder` (scores; learning curves of trained runs; seed 0's
-    trajectories); returns their file names."""
+    trajectories; the robustness heat map of `robustness`, `robustness_values`, if any);
+    returns their file names."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -389,6 +474,8 @@ def plots(env_id: str, groups: dict[str, list[dict]], folder: Path) -> list[str]
     trained = {k: rs for k, rs in groups.items() if rs[0].get("algo")}
     names.append(_curve_plot(env_id, trained, folder / f"{stem}-curves.png") if trained else None)
     names.append(_trajectory_plot(env_id, groups, folder / f"{stem}-trajectory.png"))
+    if robustness:
+        names.append(_robustness_plot(env_id, robustness, folder / f"{stem}-robustness.png"))
     return [n for n in names if n is not None]
 
 
@@ -416,23 +503,40 @@ def write_leaderboard(
     lines = [f"# {title}", "", intro, ""]
     body = [f"<h1>{html.escape(title)}</h1>", f"<p>{html.escape(intro)}</p>"]
     records: dict[str, list[dict]] = {}
+    robustness: dict[str, Robustness] = {}
     written: list[str] = []
+    sections: list[tuple[str, list[str], str, list[str]]] = []  # env id, its Markdown, its HTML, images
     for env_id in env_ids:
         groups = load_results(out, env_id)
         if not groups:
             continue
         header, rows = env_table(env_id, groups)
         records[env_id] = env_records(out, env_id, groups)
-        images = plots(env_id, groups, folder)
+        values = robustness_values(env_id, groups, load_robustness(out, env_id))
+        images = plots(env_id, groups, folder, values)
         written += images
-        lines += [f"## {env_id}", "", _markdown_table(header, rows), ""]
-        lines += [" ".join(f"![{name}]({folder.name}/{name})" for name in images), ""]
-        cells = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-        trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+        markdown = [f"## {env_id}", "", markdown_table(header, rows), ""]
+        markup = _html_table(header, rows)
+        if values:
+            robustness[env_id] = values
+            metric, higher = METRICS[env_id]
+            caption = f"Robustness: `{metric}` ({'higher' if higher else 'lower'} is better) under each variant."
+            r_header, r_rows = robustness_table(env_id, values)
+            markdown += [caption, "", markdown_table(r_header, r_rows), ""]
+            markup += f"<p>{html.escape(caption)}</p>" + _html_table(r_header, r_rows)
+        markdown += [" ".join(f"![{name}]({folder.name}/{name})" for name in images), ""]
+        sections.append((env_id, markdown, markup, images))
+    if robustness:
+        v_header, v_rows = variant_table(env_ids)
+        note = "Robustness variants (`pam_envs.training.variants`; env kwargs, a dash: does not apply):"
+        lines += [note, "", markdown_table(v_header, v_rows), ""]
+        body += [f"<p>{html.escape(note)}</p>", _html_table(v_header, v_rows)]
+    for env_id, markdown, markup, images in sections:
+        lines += markdown
         imgs = "".join(
             f'<img src="{html.escape(folder.name)}/{html.escape(n)}" alt="{html.escape(n)}">' for n in images
         )
-        body += [f"<h2>{html.escape(env_id)}</h2>", f"<table><tr>{cells}</tr>{trs}</table>", f"<div>{imgs}</div>"]
+        body += [f"<h2>{html.escape(env_id)}</h2>", markup, f"<div>{imgs}</div>"]
     _remove_stale(folder, written)
     text = "\n".join(lines).rstrip() + "\n"
     style = (
@@ -440,7 +544,7 @@ def write_leaderboard(
         "td,th{border:1px solid #ccc;padding:2px 6px;font-size:13px;white-space:nowrap}img{margin:4px;max-width:100%}"
     )
     atomic_write_text(out / "leaderboard.md", text)
-    atomic_write_json(out / "leaderboard.json", {"title": title, "envs": records})
+    atomic_write_json(out / "leaderboard.json", {"title": title, "envs": records, "robustness": robustness})
     atomic_write_text(
         out / "leaderboard.html",
         f"<!doctype html><html><head><meta charset='utf-8'><link rel='icon' href='data:,'><title>"
@@ -456,6 +560,12 @@ def write_leaderboard(
             _remove_stale(target, written)
         atomic_write_text(md, text.replace(f"]({folder.name}/", f"]({target.name}/"))
     return text
+
+
+def _html_table(header: list[str], rows: list[list[str]]) -> str:
+    cells = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+    return f"<table><tr>{cells}</tr>{trs}</table>"
 
 
 def _remove_stale(folder: Path, keep: list[str]) -> None:

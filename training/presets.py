@@ -7,6 +7,11 @@ Budgets: env steps for RL, generations for GA / CMA-ES. `overrides` patch the al
 (`Preset.kwargs`): WristOrthosis is benchmarked with `action_mode="pressure"`, the pressure-loop
 interface of Meng2015 Fig. 7 in which its `pressure_error_max_mbar` (the paper's < 25 mbar) is
 measured at all; in the default duty mode that metric does not apply.
+
+Robustness track (`training.variants`): the agents of `robustness_seeds` (baselines and trained
+ones; not `random`) are evaluated again under every variant of their env, on the same evaluation
+seeds and episodes as their own evaluation (whose result is the `nominal` column). The quick preset
+does it for seed 0 only (one episode per variant: a smoke run), the full one for every seed.
 """
 
 from __future__ import annotations
@@ -23,6 +28,12 @@ class Preset:
     overrides: dict = field(default_factory=dict)  # algo -> config keys
     env_kwargs: dict = field(default_factory=dict)  # gym.make kwargs for every env (default: none)
     per_env_kwargs: dict = field(default_factory=dict)  # env id -> gym.make kwargs of that env
+    robustness_seeds: tuple[int, ...] = ()  # seeds evaluated under every variant (): no robustness track
+
+    def __post_init__(self):
+        extra = sorted(set(self.robustness_seeds) - set(self.seeds))
+        if extra:
+            raise ValueError(f"robustness_seeds: {extra} are not among the preset's seeds {list(self.seeds)}")
 
     def kwargs(self, env_id: str) -> dict:
         """The gym.make kwargs of `env_id` in this preset."""
@@ -42,6 +53,7 @@ PRESETS = {
         train=(("ppo", 4096),),
         overrides={"ppo": {"n_envs": 16, "n_steps": 256, "checkpoint_every": 4096}},
         per_env_kwargs=LEADERBOARD_ENV_KWARGS,
+        robustness_seeds=(0,),
     ),
     # The reference results in docs/results/leaderboard.md (hours on 2 cores).
     "full": Preset(
@@ -50,6 +62,7 @@ PRESETS = {
         eval_episodes=10,
         train=(("ga", 18), ("cmaes", 18), ("ppo", 100_000), ("sac", 50_000)),
         per_env_kwargs=LEADERBOARD_ENV_KWARGS,
+        robustness_seeds=(0, 1, 2),
     ),
 }
 
