@@ -32,6 +32,7 @@ The leaderboard's robustness table shows each env's paper metric (`METRICS`) per
 
 from __future__ import annotations
 
+import importlib
 import math
 
 import pam_envs
@@ -39,14 +40,14 @@ import pam_envs
 ENV_IDS = pam_envs.ENV_IDS
 DRIFT_STD = 0.05  # relative std of the drift variant (the GA experiments' drift, experiments/cyclic_leg_ga.py)
 LATENCY_MS = 5.0  # ms of the latency variant, rounded up to whole control steps
-CONTROL_DT = {  # s, each env's control step (tests/training/test_variants.py checks them)
-    "PAM/MuscleBench-v2": 0.005,
-    "PAM/CyclicLeg-v2": 0.01,
-    "PAM/WristOrthosis-v1": 0.02,
-    "PAM/KneeExo-v1": 0.01,
-    "PAM/QuadrupedLeg-v1": 0.01,
-    "PAM/BipedWalk-v1": 0.005,
-}
+
+
+def control_dt(env_id: str) -> float:
+    """The control step (s) of `env_id` at its default kwargs, from its task (the one source)."""
+    module, prefix, _ = pam_envs.ENV_SPECS[env_id]
+    return float(getattr(importlib.import_module(module), f"{prefix}Env").task_class().control_dt)
+
+
 HYSTERESIS_ENVS = ("PAM/MuscleBench-v2", "PAM/WristOrthosis-v1")  # muscles with a Maxwell-slip loop
 LOADS: dict[str, dict] = {
     "PAM/CyclicLeg-v2": {"tip_load": 0.5},
@@ -67,7 +68,7 @@ METRICS = {  # env id -> (the paper metric of its robustness table, whether high
 
 def latency_steps(env_id: str) -> int:
     """Control steps of the latency variant: the fewest whose time is >= `LATENCY_MS`."""
-    return math.ceil(LATENCY_MS / (CONTROL_DT[env_id] * 1e3) - 1e-9)
+    return math.ceil(LATENCY_MS / (control_dt(env_id) * 1e3) - 1e-9)
 
 
 def _every(kwargs: dict) -> dict[str, dict]:
@@ -80,7 +81,7 @@ VARIANTS: dict[str, dict[str, dict]] = {
     "supply_-20%": _every({"supply_scale": 0.8}),
     "drift": _every({"drift": DRIFT_STD}),
     "hysteresis_x2": {env_id: {"hysteresis_scale": 2.0} for env_id in HYSTERESIS_ENVS},
-    "latency_+5ms": {env_id: {"latency": latency_steps(env_id) * CONTROL_DT[env_id]} for env_id in ENV_IDS},
+    "latency_+5ms": {env_id: {"latency": latency_steps(env_id) * control_dt(env_id)} for env_id in ENV_IDS},
     "noise_x2": _every({"sensor_noise": 2.0}),
     "load": {env_id: dict(kwargs) for env_id, kwargs in LOADS.items()},
 }

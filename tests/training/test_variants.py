@@ -10,13 +10,13 @@ from pam_envs.pneumatics.valves import PressureRegulator, ProportionalValve, PWM
 from pam_envs.sb3 import PamVecEnv
 from pam_envs.training.presets import LEADERBOARD_ENV_KWARGS
 from pam_envs.training.variants import (
-    CONTROL_DT,
     DRIFT_STD,
     HYSTERESIS_ENVS,
     LATENCY_MS,
     METRICS,
     NAMES,
     VARIANTS,
+    control_dt,
     env_variants,
     latency_steps,
     variant_kwargs,
@@ -171,7 +171,7 @@ def test_hysteresis_x2_doubles_the_force_loop_width():
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_latency_variant_is_the_fewest_whole_control_steps_of_at_least_5_ms(env_id):
     env = make(env_id)
-    assert CONTROL_DT[env_id] == env.unwrapped.dt
+    assert control_dt(env_id) == env.unwrapped.dt
     latency = variant_kwargs(env_id, "latency_+5ms", {})["latency"]
     steps = latency_steps(env_id)
     assert latency == pytest.approx(steps * env.unwrapped.dt)
