@@ -18,9 +18,9 @@ from pathlib import Path
 
 from .agents import baseline_names
 from .backends import run_jobs
-from .evaluate import available_env_ids, check_workers, evaluate
+from .evaluate import available_env_ids, check_env, check_workers, evaluate
 from .leaderboard import slug, write_leaderboard
-from .presets import Preset
+from .presets import Preset, Trained
 from .runs import atomic_write_json, package_versions, progress_bar, read_json
 from .train import load_config, train, validate
 from .variants import env_variants, variant_kwargs
@@ -37,15 +37,17 @@ def _eval_job(env_id: str, agent: str, seed: int, episodes: int, env_kwargs: dic
 
 def _train_job(
     env_id: str,
-    algo: str,
+    row: Trained,
     seed: int,
-    budget: int,
     config: dict,
     episodes: int,
     env_kwargs: dict,
     trajectory: bool,
     run_dir: Path,
 ) -> str:
+    """Train `row` (with its `train_kwargs` on top of `env_kwargs`), evaluate it under
+    `env_kwargs`; eval.json gets the row's label."""
+    algo, budget, train_kwargs = row.algo, row.budget, env_kwargs | row.train_kwargs
     command = f"pam-envs train --env {env_id} --algo {algo} --seed {seed} --budget {budget} --out {run_dir}"
     resumed = (Path(run_dir) / "checkpoint.json").exists()  # the wall time is then the last part only
     start = time.perf_counter()
@@ -56,16 +58,18 @@ def _train_job(
         budget,
         run_dir,
         config=config,
-        env_kwargs=env_kwargs,
+        env_kwargs=train_kwargs,
+        eval_env_kwargs=env_kwargs,
         eval_episodes=episodes,
         workers=1,
         progress=False,
         trajectory=trajectory,
         command=command,
     )
+    atomic_write_json(Path(run_dir) / "eval.json", result | {"label": row.label})
     wall = time.perf_counter() - start
     atomic_write_json(Path(run_dir) / "timing.json", {"wall_time_s": wall, "resumed": resumed})
-    return f"{env_id} {algo} seed {seed}: {result['mean_return']:.4g} ({wall:.0f} s)"
+    return f"{env_id} {row.label} seed {seed}: {result['mean_return']:.4g} ({wall:.0f} s)"
 
 
 def _finished(path: Path, env_kwargs: dict) -> bool:
@@ -109,7 +113,7 @@ def robustness_jobs(
     for env_id in env_ids:
         base = preset.kwargs(env_id)
         if trained:
-            agents = [algo for algo, _ in preset.train if algos is None or algo in algos]
+            agents = [row.label for row in preset.train if algos is None or row.label in algos]
         else:
             agents = [f"baseline:{name}" for name in baseline_names(env_id)]
         for label in agents:
@@ -128,7 +132,7 @@ def robustness_jobs(
 
 
 def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None = None) -> list[tuple]:
-    """The unfinished jobs of `preset` (only the trained agents of `algos`, if given) that need no
+    """The unfinished jobs of `preset` (only the trained rows labelled `algos`, if given) that need no
     other job: (function, args) pairs, training first (the long ones), then evaluations and the
     baselines' robustness jobs (the trained agents' ones: `robustness_jobs(..., trained=True)`)."""
     todo, evals = [], []
@@ -152,29 +156,24 @@ def jobs(preset: Preset, out: Path, env_ids: list[str], algos: list[str] | None 
                             ),
                         )
                     )
-        for algo, budget in preset.train:
-            if algos is not None and algo not in algos:
+        for row in preset.train:
+            if algos is not None and row.label not in algos:
                 continue
-            config = load_config(algo, env_id) | preset.overrides.get(algo, {})
+            config = load_config(row.algo, env_id) | preset.overrides.get(row.algo, {})
             for seed in preset.seeds:
-                run_dir = env_dir / algo / f"seed{seed}"
+                run_dir = env_dir / row.label / f"seed{seed}"
                 if not _finished(run_dir / "eval.json", env_kwargs):
-                    todo.append(
-                        (
-                            _train_job,
-                            (
-                                env_id,
-                                algo,
-                                seed,
-                                budget,
-                                config,
-                                preset.eval_episodes,
-                                env_kwargs,
-                                seed == preset.seeds[0],
-                                run_dir,
-                            ),
-                        )
+                    args = (
+                        env_id,
+                        row,
+                        seed,
+                        config,
+                        preset.eval_episodes,
+                        env_kwargs,
+                        seed == preset.seeds[0],
+                        run_dir,
                     )
+                    todo.append((_train_job, args))
     return todo + evals + robustness_jobs(preset, out, env_ids, algos)
 
 
@@ -203,8 +202,9 @@ def bench(
     workers = check_workers(workers)
     for fn, args in todo:  # every run folder is checked before any job writes (another run, pickles)
         if fn is _train_job:
-            env_id, algo, seed, budget, config, episodes, env_kwargs, _, run_dir = args
-            validate(env_id, algo, seed, budget, run_dir, config, env_kwargs, episodes, 1)
+            env_id, row, seed, config, episodes, env_kwargs, _, run_dir = args
+            validate(env_id, row.algo, seed, row.budget, run_dir, config, env_kwargs | row.train_kwargs, episodes, 1)
+            check_env(env_id, env_kwargs)  # its evaluations' env
     bar = progress_bar(progress, len(todo) + len(later), 0, f"bench {preset.name} ({backend})", "job")
 
     def finished(message: str) -> None:

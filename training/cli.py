@@ -207,9 +207,8 @@ def cmd_bench(args) -> None:
     out = Path(args.out or f"runs/bench-{preset.name}")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out}: is a file, not a results folder")
-    for algo in args.train or []:
-        if algo not in dict(preset.train):
-            raise ValueError(f"--train: {algo!r} is not trained by preset {preset.name} ({dict(preset.train)})")
+    for label in args.train or []:
+        preset.row(label)
     workers = check_workers(args.workers)
     if args.md:
         check_output_file("--md", args.md)
@@ -304,15 +303,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_eval)
 
     p = sub.add_parser("bench", help="every env x every agent x seeds, then the leaderboard")
-    p.add_argument("--preset", default="quick", help="quick (minutes) | full (the reference run, hours)")
+    p.add_argument(
+        "--preset",
+        default="quick",
+        help="quick (minutes) | medium (hours on 2 cores) | full (the converged reference: days on 2 cores, "
+        "hours on a Ray cluster)",
+    )
     p.add_argument("--env", nargs="*", default=None, help="only these env ids (default: every available env)")
     p.add_argument("--out", default=None, help="results folder (default runs/bench-PRESET); re-runs skip finished work")
     p.add_argument(
         "--train",
         nargs="*",
         default=None,
-        metavar="ALGO",
-        help="train only these of the preset's algorithms (default: all); the others can be added later",
+        metavar="ROW",
+        help="train only these of the preset's trained rows (e.g. ppo ga_10x; default: all); the others can be "
+        "added later",
     )
     p.add_argument("--md", default=None, help="also write the leaderboard Markdown here (its plots next to it)")
     p.add_argument(

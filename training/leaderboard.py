@@ -58,7 +58,7 @@ def load_results(out: Path, env_id: str) -> dict[str, list[dict]]:
         result["_dir"] = str(path.parent)
         result["_run"] = _optional_json(path.parent / "run.json")
         result["_timing"] = _optional_json(path.parent / "timing.json")
-        groups[result.get("algo") or result["agent"]].append(result)
+        groups[result.get("label") or result.get("algo") or result["agent"]].append(result)
     return {k: sorted(v, key=lambda r: r["seed"]) for k, v in groups.items()}
 
 
@@ -154,6 +154,14 @@ def _metric_mean(results: list[dict], name: str) -> float | None:
     return float(np.mean(values)) if values else None
 
 
+def _row_name(label: str, results: list[dict]) -> str:
+    """`label`, with the env kwargs its runs trained under beyond those of their evaluation (e.g.
+    domain randomization), if any."""
+    trained = results[0]["_run"].get("env_kwargs") or {}
+    extra = {k: v for k, v in trained.items() if results[0]["env_kwargs"].get(k) != v}
+    return f"{label} (trained with {', '.join(f'{k}={v}' for k, v in extra.items())})" if extra else label
+
+
 def env_table(env_id: str, groups: dict[str, list[dict]]) -> tuple[list[str], list[list[str]]]:
     """Header and rows of one env's table, best mean return first."""
     names = sorted({k for rs in groups.values() for r in rs for k in r["metrics"]})
@@ -167,7 +175,7 @@ def env_table(env_id: str, groups: dict[str, list[dict]]) -> tuple[list[str], li
         episodes = sorted({int(r["episodes"]) for r in rs})
         rows.append(
             [
-                label,
+                _row_name(label, rs),
                 _budget(rs),
                 _n_timesteps(rs),
                 _wall_time(rs),

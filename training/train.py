@@ -13,7 +13,7 @@ import numpy as np
 import yaml
 
 from .agents import ALGOS, RL_ALGOS
-from .evaluate import MAX_EPISODES, check_workers, evaluate, make_vec
+from .evaluate import MAX_EPISODES, check_env, check_workers, evaluate, make_vec
 from .runs import RunDir, atomic_write_json
 
 CONFIG_DIR = Path(__file__).parent / "configs"
@@ -109,12 +109,17 @@ def train(
     progress: bool = True,
     trajectory: bool = False,
     command: str | None = None,
+    eval_env_kwargs: dict | None = None,
 ) -> dict:
     """Train (or resume) into `out` and evaluate the result; returns the evaluation dict.
-    `command` (recorded in run.json) is the command line that makes the run. Every argument is
-    checked (`validate`) before anything is written."""
+    `eval_env_kwargs`: the env kwargs of the evaluation (default: `env_kwargs`, the training's;
+    e.g. a policy trained with `randomize` evaluated on the nominal env). `command` (recorded in
+    run.json) is the command line that makes the run. Every argument is checked (`validate`)
+    before anything is written."""
     config = load_config(algo, env_id) if config is None else config
     validate(env_id, algo, seed, budget, out, config, env_kwargs, eval_episodes, workers)
+    if eval_env_kwargs is not None:
+        check_env(env_id, eval_env_kwargs)
     identity = {"env_id": env_id, "algo": algo, "seed": seed, "budget": budget, "env_kwargs": env_kwargs or {}}
     run = RunDir.create(out, identity, config, command)
     if algo in RL_ALGOS:
@@ -130,7 +135,7 @@ def train(
         str(run.path),
         episodes=eval_episodes,
         seed=seed,
-        env_kwargs=env_kwargs,
+        env_kwargs=env_kwargs if eval_env_kwargs is None else eval_env_kwargs,
         workers=workers,
         trajectory=trajectory,
     )

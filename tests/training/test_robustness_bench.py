@@ -11,7 +11,7 @@ import pytest
 from pam_envs.training.bench import bench, jobs, robustness_jobs, robustness_path
 from pam_envs.training.evaluate import eval_seeds
 from pam_envs.training.leaderboard import relative_to_nominal, slug
-from pam_envs.training.presets import PRESETS, Preset
+from pam_envs.training.presets import PRESETS, Preset, Trained
 from pam_envs.training.variants import METRICS, NAMES, env_variants
 
 BENCH = "PAM/MuscleBench-v2"
@@ -124,3 +124,41 @@ def test_ray_runs_the_robustness_jobs_with_the_local_results_bit_for_bit(tmp_pat
         ray.shutdown()
     assert len(local) == len(AGENTS) * (len(env_variants(BENCH)) - 1)
     assert {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.glob("*/robustness/*/seed*/*.json"))} == local
+
+
+DR_PRESET = Preset(
+    "dr",
+    seeds=(0,),
+    eval_episodes=1,
+    train=(("ppo", 64), Trained("ppo", 64, "ppo_dr", {"randomize": 0.1})),
+    overrides={"ppo": {"n_envs": 2, "n_steps": 16, "batch_size": 16, "n_epochs": 1, "checkpoint_every": 32}},
+    env_kwargs={"max_episode_steps": 40},
+    robustness_seeds=(0,),
+)
+
+
+def test_a_row_trained_with_domain_randomization_is_evaluated_on_the_nominal_env(tmp_path):
+    """`train_kwargs` apply while the row trains only: its run records them, its evaluation and
+    robustness jobs use the preset's kwargs, and it is a row of its own beside the nominal one."""
+    text = bench(DR_PRESET, tmp_path, [BENCH], workers=2, progress=False)
+    assert "| ppo_dr (trained with randomize=0.1) |" in text
+    folder = tmp_path / slug(BENCH) / "ppo_dr" / "seed0"
+    assert json.loads((folder / "run.json").read_text())["env_kwargs"] == {"max_episode_steps": 40, "randomize": 0.1}
+    own = json.loads((folder / "eval.json").read_text())
+    assert own["env_kwargs"] == {"max_episode_steps": 40} and own["label"] == "ppo_dr"
+    drift = json.loads(robustness_path(tmp_path, BENCH, "ppo_dr", 0, "drift").read_text())
+    assert drift["env_kwargs"] == {"max_episode_steps": 40, "drift": env_variants(BENCH)["drift"]["drift"]}
+    board = json.loads((tmp_path / "leaderboard.json").read_text())
+    assert {"ppo", "ppo_dr"} <= set(board["robustness"][BENCH])
+    nominal = json.loads((tmp_path / slug(BENCH) / "ppo" / "seed0" / "eval.json").read_text())
+    assert nominal["per_episode"] != own["per_episode"]  # trained on other worlds: another policy
+
+
+def test_preset_rows_need_their_own_labels_and_bench_names_them():
+    with pytest.raises(ValueError, match="own label"):
+        Preset("twice", seeds=(0,), eval_episodes=1, train=(("ppo", 64), ("ppo", 128)))
+    assert [row.label for row in PRESETS["full"].train] == [
+        "ga", "ga_10x", "cmaes", "cmaes_10x", "ppo", "sac", "ppo_dr"
+    ]
+    with pytest.raises(ValueError, match="--train: 'ppo_x'"):
+        PRESETS["full"].row("ppo_x")
