@@ -1,8 +1,8 @@
 """PAM/WristOrthosis-v1: the paper-vs-simulation numbers of docs/results/wrist_orthosis.md (Meng2015).
 
 The `model_based_pd` baseline in `action_mode="pressure"` (the env runs the eq. 9 pressure loop
-and measures its error: in the default duty mode there is no desired pressure and
-`pressure_error_max_mbar` is 0 by definition) over whole episodes (40 s, about one trajectory
+and measures its error: in the default duty mode there is no desired pressure and no
+`pressure_error_max_mbar`) over whole episodes (40 s, about one trajectory
 period), one world per seed through the one episode runner
 (`pam_envs.training.evaluate.run_episodes`; world i of the batch is the single env seeded alike),
 for random patients (the env's default draw) and variants: the muscles' hysteresis at other

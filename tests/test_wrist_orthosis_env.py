@@ -102,8 +102,8 @@ def test_duty_mode_baseline_runs_the_same_pressure_loop_as_pressure_mode():
     b, pressure_metrics, _ = run_baseline(60, seed=5, action_mode="pressure")
     for name in a:
         np.testing.assert_allclose(a[name], b[name], rtol=1e-3, atol=1e-4, err_msg=name)  # up to the float32 actions
-    # the env's pressure error is that of its own loop: none in duty mode, the baseline's in pressure mode
-    assert duty_metrics["pressure_error_max_mbar"] == 0.0 < pressure_metrics["pressure_error_max_mbar"]
+    # the env's pressure error is that of its own loop: absent in duty mode, the baseline's in pressure mode
+    assert "pressure_error_max_mbar" not in duty_metrics and pressure_metrics["pressure_error_max_mbar"] > 0.0
 
 
 def test_flexor_inflation_flexes_and_eq3_is_the_joint_torque():

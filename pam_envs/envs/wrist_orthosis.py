@@ -41,7 +41,6 @@ class WristOrthosisTask(Task):
     pam_tendons = tuple(name for name, _ in TENDONS)
     pneumatic_dt = 0.005  # s: the valves integrate their PWM openings exactly, the chambers need no finer step
     camera_name = "side"
-    metric_names = ("angle_rmse_deg", "pressure_error_max_mbar", "torque_limit_violations", "differential_force_std_n")
 
     def __init__(
         self,
@@ -56,6 +55,9 @@ class WristOrthosisTask(Task):
         if not isinstance(params, WristOrthosis):
             raise ValueError(f"params must be a WristOrthosis, got {type(params).__name__}")
         self.action_mode, self.params = action_mode, params
+        # the pressure error needs a desired pressure: pressure mode only (a duty has none)
+        pressure = ("pressure_error_max_mbar",) if action_mode == "pressure" else ()
+        self.metric_names = ("angle_rmse_deg", *pressure, "torque_limit_violations", "differential_force_std_n")
         self.patient = self._patient(patient)
         self.patient_torque = float(in_range("patient_torque (N m)", patient_torque, -20.0, 20.0))
         width = params.hysteresis if hysteresis is None else hysteresis
@@ -250,12 +252,14 @@ class WristOrthosisTask(Task):
         return {**self._info, "pressure_pa": physics.bank.pressure}
 
     def metrics(self, physics):
-        return {
+        metrics = {
             "angle_rmse_deg": self._angle_error.rms,
-            "pressure_error_max_mbar": self._pressure_error.max_or() / 100.0,
             "torque_limit_violations": self._violations.copy(),
             "differential_force_std_n": self._differential.std,
         }
+        if self.action_mode == "pressure":
+            metrics["pressure_error_max_mbar"] = self._pressure_error.max_or() / 100.0
+        return metrics
 
 
 class WristOrthosisEnv(PamEnv):
@@ -313,7 +317,7 @@ class WristOrthosisEnv(PamEnv):
     ## Paper metrics
     `angle_rmse_deg` (paper: "mean squared error of the angle control is 6°", §IV),
     `pressure_error_max_mbar` (largest |desired - measured| pressure of the env's pressure loop;
-    meaningful in pressure mode only: in duty mode the env has no desired pressure and reports 0;
+    pressure mode only: in duty mode the env has no desired pressure and the metric is absent;
     paper: under 25 mbar, Fig. 9), `torque_limit_violations` (steps with |T| > T_max),
     `differential_force_std_n` (std of F2 - F1, N; paper: "consistent differential force",
     Fig. 10). Measured values: docs/results/wrist_orthosis.md.
