@@ -7,10 +7,12 @@ ZERO_STATS and DUMP_STATS client requests (a tiny C helper, compiled with `cc`),
 construction are not counted. Valgrind cannot run BipedWalk (an instruction of MuJoCo's collision
 code it does not emulate); compare that one by CPU time (`throughput.py`).
 
-    python benchmarks/instructions.py [--tree PATH] [--steps 200] [--ids PAM/KneeExo-v1 ...]
+    python benchmarks/instructions.py [--tree PATH] [--steps 200] [--ids PAM/KneeExo-v1 ...] [--kwargs JSON]
 
 prints one row per env: id, instructions per step. PATH is put first on sys.path (a checkout of
-the pre-batched tree, whose `-v0` ids stand in for ours).
+the pre-batched tree, whose `-v0` ids stand in for ours). `--kwargs` are passed to every
+`gym.make`, e.g. '{"force_law": "identified", "hysteresis": 0}' makes MuscleBench-v2's muscle
+the pre-batched v0's (like for like).
 """
 
 from __future__ import annotations
@@ -27,16 +29,16 @@ void cg_dump(const char *name) { CALLGRIND_DUMP_STATS_AT(name); }
 """
 
 PROBE = """
-import ctypes, sys, warnings
+import ctypes, json, sys, warnings
 sys.path.insert(0, sys.argv[1])
 warnings.simplefilter("ignore")
 import gymnasium as gym, numpy as np, pam_envs
 cg = ctypes.CDLL(sys.argv[2])
-warmup, steps = int(sys.argv[3]), int(sys.argv[4])
-for env_id in sys.argv[5:]:
+warmup, steps, kwargs = int(sys.argv[3]), int(sys.argv[4]), json.loads(sys.argv[5])
+for env_id in sys.argv[6:]:
     name = env_id.rsplit("-v", 1)[0]  # the newest version the tree registers
     versions = [k for k in gym.registry if k.rsplit("-v", 1)[0] == name]
-    env = gym.make(max(versions, key=lambda k: int(k.rsplit("-v", 1)[1])))
+    env = gym.make(max(versions, key=lambda k: int(k.rsplit("-v", 1)[1])), **kwargs)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (warmup + steps, *env.action_space.shape)).astype(env.action_space.dtype)
     env.reset(seed=0)
@@ -58,6 +60,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--warmup", type=int, default=20)
     parser.add_argument("--ids", nargs="+", default=list(IDS))
+    parser.add_argument("--kwargs", default="{}", help="JSON of keyword arguments for every gym.make")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         work = pathlib.Path(folder)
@@ -74,6 +77,7 @@ def main() -> None:
             str(work / "helper.so"),
             str(args.warmup),
             str(args.steps),
+            args.kwargs,
             *args.ids,
         ]
         subprocess.run(command, check=True, capture_output=True)

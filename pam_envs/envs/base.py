@@ -252,7 +252,7 @@ class PamVectorEnv(VectorEnv):
         actions = validate_actions(actions, self.single_action_space, self.num_envs)
         obs, reward, terminated, truncated, info = self.batch.step(actions, validated=True)
         done = terminated | truncated
-        if done.any():
+        if np.count_nonzero(done):
             ids = np.flatnonzero(done)
             final_obs = np.full(self.num_envs, None, dtype=object)
             for world in ids:

@@ -57,7 +57,7 @@ def validate_actions(actions, space, worlds: int) -> np.ndarray:
     if array.shape != (worlds, *space.shape):
         raise ValueError(f"actions must have shape {(worlds, *space.shape)}, got {array.shape}")
     finite = np.isfinite(array).reshape(worlds, -1).all(axis=1)
-    if not finite.all():
+    if np.count_nonzero(finite) != worlds:
         world = int(np.flatnonzero(~finite)[0])
         raise ValueError(f"action of world {world} must be finite (no NaN or inf), got {array[world]}")
     return np.minimum(np.maximum(array.astype(np.float64), space.low), space.high)

@@ -126,7 +126,7 @@ class GaitClock:
         changed = where[:, None] & (on_all != self.previous)
         for leg in np.flatnonzero(changed.any(axis=0)):  # the legs with a touchdown or liftoff
             self._events(int(leg), t, on_all[:, leg] & changed[:, leg], ~on_all[:, leg] & changed[:, leg], toe_x)
-        if changed.any():
+        if np.count_nonzero(changed):
             both, both_before = on_all.all(axis=1), self.previous.all(axis=1)
             ended = where & both_before & ~both & ~np.isnan(self.double_start)
             self.double.add(t - self.double_start, where=ended)
@@ -320,7 +320,7 @@ class BipedWalkTask(Task):
         physics.bank.valves[0].set_command(target, shut=mode != PID)  # outside PID mode: shut
         physics.bank.valves[1].set_command(SOLENOID_LINE[mode])
         release = ~self._released & (self._steps * self.control_dt + 1e-9 >= self.hold_s)
-        if release.any():
+        if np.count_nonzero(release):
             self._eq_active[np.ix_(release, self._hold)] = 0.0
             self._x0 = np.where(release, physics.qpos[:, self._x], self._x0)
             self._air0 = np.where(release, physics.bank.air_used, self._air0)

@@ -300,6 +300,7 @@ class CyclicLegTask(Task):
             ),
             Field("time", "s", "time since the trial began", low=0.0, high=1e4),
         )
+        assert self.layout["tip_position"] == slice(12, 14) and self.layout.size == 15  # observation()'s order
         self.action_space = spaces.Box(-1.0, 1.0, (4,), np.float32)
 
     # --- the model --------------------------------------------------------------------------------
@@ -340,6 +341,11 @@ class CyclicLegTask(Task):
         w, model = physics.worlds, physics.model
         self._joints = np.array([model.joint(name).qposadr[0] for name in JOINT_NAMES])
         self._dofs = np.array([model.joint(name).dofadr[0] for name in JOINT_NAMES])
+        if np.any(np.diff(self._joints) != 1) or np.any(np.diff(self._dofs) != 1):
+            raise ValueError(f"the joints {JOINT_NAMES} must be consecutive in the model")
+        # live (W, 2) views of the joints' angles (θ1, θ2) and velocities
+        q, v = int(self._joints[0]), int(self._dofs[0])
+        self._angles, self._velocities = physics.qpos[:, q : q + 2], physics.qvel[:, v : v + 2]
         self._high = np.zeros((w, 4), bool)
         self._time = np.zeros(w)
         self._f = np.zeros(w)
@@ -378,7 +384,7 @@ class CyclicLegTask(Task):
 
     def _tip(self, physics) -> np.ndarray:
         """Tip (x, y) of every world from its exact joint angles, (W, 2), m."""
-        q = physics.qpos[:, self._joints]
+        q = self._angles
         return tip_position(q[:, 0], q[:, 1], self.params)
 
     # --- the step ---------------------------------------------------------------------------------
@@ -390,8 +396,8 @@ class CyclicLegTask(Task):
     def sense(self, physics):
         return np.concatenate(
             [
-                physics.qpos[:, self._joints],
-                physics.qvel[:, self._dofs],
+                self._angles,
+                self._velocities,
                 self._high.astype(float),
                 physics.bank.pressure,
                 self._time[:, None],
@@ -400,22 +406,22 @@ class CyclicLegTask(Task):
         )
 
     def observation(self, physics, measured):
-        layout = self.layout
-        obs = np.empty((measured.shape[0], layout.size))
-        obs[:, layout["joint_angle"]] = measured[:, 0:2]
-        obs[:, layout["joint_velocity"]] = measured[:, 2:4]
-        obs[:, layout["valve_high"]] = measured[:, 4:8]
-        obs[:, layout["pressure"]] = measured[:, 8:12]
-        obs[:, layout["tip_position"]] = tip_position(measured[:, 0], measured[:, 1], self.params)
-        obs[:, layout["time"]] = measured[:, 12:13]
-        return obs
+        # the layout is the measurements (angles, velocities, valves, pressures, time) with the
+        # tip computed from the measured angles inserted before the time
+        tip = tip_position(measured[:, 0], measured[:, 1], self.params)
+        return np.concatenate([measured[:, :12], tip, measured[:, 12:]], axis=1)
 
     def reward_terms(self, physics):
         """The increment of the running evaluation value f (Tomori2018 eq. 4-6): the return is f of
         the whole trial. A world whose physics blew up keeps its extents."""
-        tip, stable = self._tip(physics), ~physics.unstable[:, None]
-        self._tip_min = np.where(stable, np.minimum(self._tip_min, tip), self._tip_min)
-        self._tip_max = np.where(stable, np.maximum(self._tip_max, tip), self._tip_max)
+        tip = self._tip(physics)
+        if np.count_nonzero(physics.unstable):
+            stable = ~physics.unstable[:, None]
+            self._tip_min = np.where(stable, np.minimum(self._tip_min, tip), self._tip_min)
+            self._tip_max = np.where(stable, np.maximum(self._tip_max, tip), self._tip_max)
+        else:
+            self._tip_min = np.minimum(self._tip_min, tip)
+            self._tip_max = np.maximum(self._tip_max, tip)
         self._widths = self._tip_max - self._tip_min
         ratio = self._widths / self._width_max
         f = evaluation_of_ratios(self.task_name, ratio[:, 0], ratio[:, 1], self.params.weights)

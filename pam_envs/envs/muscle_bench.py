@@ -199,7 +199,7 @@ class MuscleBenchTask(Task):
         np.add(self._servo_length, step, out=self._servo_length)
         np.divide(step, self.control_dt, out=self._servo_rate)
         np.subtract(self._servo_length, MUSCLE.rest_length, out=self._servo_ctrl)
-        if np.less(np.abs(gap, out=gap), 1e-9, out=self._ended).any():  # a segment ends: rare, per world
+        if np.count_nonzero(np.less(np.abs(gap, out=gap), 1e-9, out=self._ended)):  # a segment ends: rare, per world
             for world in np.flatnonzero(self._ended):
                 self._fraction[world] = self._fraction_next[world]
                 self._next_segment(world, self._rngs[world])

@@ -438,7 +438,7 @@ class QuadrupedLegTask(Task):
             past = self._times - touchdown[:, None] >= IMPACT_TIME
             stance = np.maximum.reduce(np.where(past, smoothed, -np.inf), axis=1)
             updates += [(self._touchdown, touchdown), (self._stance_peak, np.maximum(self._stance_peak, stance))]
-            self._in_stance = not self._holding and bool(np.logical_and.reduce(past[:, -1]))  # then for good
+            self._in_stance = not self._holding and np.count_nonzero(past[:, -1]) == past.shape[0]  # then for good
         active = ~self._held if self._holding else None  # nothing lands before the release
         for target, value in updates:
             if active is None:

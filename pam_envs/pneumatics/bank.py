@@ -144,6 +144,8 @@ class MuscleBank:
         if self.drift is not None:
             self.drift.reset(ids, [np.random.default_rng(0) for _ in ids] if rngs is None else rngs)
         self._scale[ids] = self.force_scale[ids]
+        # every muscle at full strength, no drift: the step skips the (exact) multiplications by 1
+        self._unscaled = self.drift is None and not np.any(self._scale != 1.0)
         force, stiffness = self.force_law.force_and_stiffness(pressure, length)
         self.force, self.stiffness = self.force.copy(), self.stiffness.copy()
         self.force[ids], self.stiffness[ids] = self._scale[ids] * force, self._scale[ids] * stiffness
@@ -189,10 +191,11 @@ class MuscleBank:
             self._scale = self.force_scale * self.drift.step(dt)
         self._gauge = pressure = p - self._atm
         force, stiffness = self._step_law.force_and_stiffness(pressure, length)
-        force = self._scale * force
+        if not self._unscaled:
+            force, stiffness = self._scale * force, self._scale * stiffness
         if self.hysteresis is not None:
             force = np.maximum(force - self.hysteresis.step(pressure), self._zero)
-        self.force, self.stiffness = force, self._scale * stiffness
+        self.force, self.stiffness = force, stiffness
 
     def randomize(self, ids: np.ndarray | None, rngs: Sequence[np.random.Generator], spread: float) -> None:
         """Scale muscle strength and each valve's `randomizable` parameters of worlds `ids` (sorted

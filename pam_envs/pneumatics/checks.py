@@ -129,4 +129,4 @@ def generators(rngs, number: int) -> list[np.random.Generator]:
 
 def first_bad_world(ok: np.ndarray) -> int | None:
     """Index of the world (axis 0) of the first False entry of `ok`, None if all are True."""
-    return None if ok.all() else int(np.argwhere(~ok)[0, 0])
+    return None if np.count_nonzero(ok) == ok.size else int(np.argwhere(~ok)[0, 0])

@@ -24,6 +24,8 @@ import numpy as np
 from pam_envs.pneumatics.checks import in_range, positive
 from pam_envs.pneumatics.force_laws import ForceLaw
 
+_SMALL = 1e-8  # below this p / p_c, h(x) = x / (1 - e^-x) is taken as its expansion 1 + x / 2
+
 
 class FestoDMSP(ForceLaw):
     """Linear-in-stroke force lines of a Festo DMSP/MAS fluidic muscle (see module docstring).
@@ -53,9 +55,9 @@ class FestoDMSP(ForceLaw):
         self._force_slope = self.theoretical_force * self._slope  # F_th * slope, as `_raw` multiplies first
 
     _per_muscle = ("rest_length", "theoretical_force", "max_pressure", "pressure_scale", "_force_slope")
-    _constants = (("_one", 1.0), ("_zero", 0.0), ("_half", 0.5), ("_small", 1e-8))
+    _constants = (("_one", 1.0), ("_zero", 0.0), ("_half", 0.5), ("_small", _SMALL))
     _half = 0.5
-    _small = 1e-8
+    _small = _SMALL
 
     def free_contraction(self, p_gauge):
         """ε_free(p): contraction at which the force vanishes at gauge pressure p (Pa)."""
@@ -66,8 +68,12 @@ class FestoDMSP(ForceLaw):
         p = np.maximum(p_gauge, self._zero)
         x = p / self.pressure_scale
         small = x < self._small  # _h(x), its constants world-shaped in a `for_worlds` copy
-        one = self._one
-        h = np.where(small, one + self._half * x, x / -np.expm1(-np.where(small, one, x)))
+        if np.count_nonzero(small):
+            one = self._one
+            h = np.where(small, one + self._half * x, x / -np.expm1(-np.where(small, one, x)))
+        else:  # no x near 0 (the usual case): x / -expm1(-x), as (-x) / expm1(-x) (the same division)
+            minus_x = np.negative(x)
+            h = minus_x / np.expm1(minus_x)
         gain = self._force_slope * h  # N per unit ε
         force = self.theoretical_force * p / self.max_pressure - gain * self.contraction(length)
         return force, gain / self.rest_length
@@ -76,5 +82,5 @@ class FestoDMSP(ForceLaw):
 def _h(x):
     """x / (1 - e^-x), continuous at x = 0 (value 1)."""
     x = np.asarray(x, dtype=float)
-    small = x < 1e-8
+    small = x < _SMALL
     return np.where(small, 1.0 + 0.5 * x, x / -np.expm1(-np.where(small, 1.0, x)))

@@ -42,7 +42,10 @@ class ForceLaw:
         """Force (N, >= 0) and dF/dlength (N/m, zero where the force is clipped at zero)."""
         force, slope = self._raw(np.asarray(p_gauge, dtype=float), np.asarray(length, dtype=float))
         zero = self._zero
-        return np.maximum(force, zero), slope * (force > zero)
+        pulling = force > zero
+        if np.count_nonzero(pulling) == pulling.size:  # every muscle pulls: the clip and the mask keep them
+            return force, slope
+        return np.maximum(force, zero), slope * pulling
 
     def force(self, p_gauge, length):
         """Force (N, >= 0): the force of `force_and_stiffness` without computing the stiffness."""

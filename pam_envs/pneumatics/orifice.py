@@ -36,15 +36,25 @@ def check_pressure(name, p) -> np.ndarray:
     return p
 
 
+# q = P_cr^((κ-1)/κ) and q^(1/(κ-1)) of a choked flow, by numpy's power loop (as `_orifice_law`'s)
+_Q_CHOKED = float(np.power(np.array([CRITICAL_RATIO]), _Q_EXPONENT)[0])
+_R_CHOKED = float(np.power(np.array([_Q_CHOKED]), _R_EXPONENT)[0])
+# From this many elements (a valve's, conductances of the pressures' shape) `_orifice_law` raises to
+# powers only where the flow is subsonic and the orifice open: a power costs about 20-40 ns an
+# element, the masking a few numpy calls (~1 µs each).
+_MASKED_POWERS = 1024
+
 _CONSTANTS: dict[tuple[int, ...], tuple[np.ndarray, ...]] = {}
 
 
 def _constants(shape):
-    """The laws' constants (1, laminar span, laminar ratio, critical ratio, C2) as read-only arrays
-    of `shape`: numpy's same-shape fast path, the same values as the scalars (bitwise results)."""
+    """The laws' constants (1, laminar span, laminar ratio, critical ratio, C2, and the choked q and
+    q^(1/(κ-1))) as read-only arrays of `shape`: numpy's same-shape fast path, the same values as
+    the scalars (bitwise results)."""
     constants = _CONSTANTS.get(shape)
     if constants is None:
-        constants = tuple(np.full(shape, value) for value in (1.0, _LAMINAR_SPAN, LAMINAR_RATIO, CRITICAL_RATIO, C2))
+        values = (1.0, _LAMINAR_SPAN, LAMINAR_RATIO, CRITICAL_RATIO, C2, _Q_CHOKED, _R_CHOKED)
+        constants = tuple(np.full(shape, value) for value in values)
         for array in constants:
             array.flags.writeable = False
         _CONSTANTS[shape] = constants
@@ -57,16 +67,23 @@ def _flow(law, p_a, p_b, conductance):
     c = _constants(p_up.shape)
     ratio = np.minimum(p_a, p_b) / p_up
     laminar = np.minimum(c[0], (c[0] - ratio) / c[1])
-    return np.copysign(conductance * laminar * law(p_up, np.minimum(ratio, c[2]), c), p_a - p_b)
+    return np.copysign(conductance * laminar * law(p_up, np.minimum(ratio, c[2]), c, conductance), p_a - p_b)
 
 
-def _orifice_law(p_up, ratio, c):
+def _orifice_law(p_up, ratio, c, conductance):
     """p_u C2 r^(1/κ) sqrt(1 - r^((κ-1)/κ)) at r clipped up to P_cr, where it equals p_u C1."""
-    q = np.maximum(ratio, c[3]) ** _Q_EXPONENT
-    return p_up * c[4] * q**_R_EXPONENT * np.sqrt(c[0] - q)
+    clipped = np.maximum(ratio, c[3])
+    if clipped.size < _MASKED_POWERS or np.shape(conductance) != clipped.shape:
+        q = clipped**_Q_EXPONENT
+        return p_up * c[4] * q**_R_EXPONENT * np.sqrt(c[0] - q)
+    # the powers only where the flow is subsonic and the orifice open; elsewhere the choked q (the
+    # same value: r = P_cr there) or, where closed, a finite value that the zero conductance cancels
+    subsonic = (ratio > c[3]) & (conductance > 0.0)
+    q = np.power(clipped, _Q_EXPONENT, out=c[5].copy(), where=subsonic)
+    return p_up * c[4] * np.power(q, _R_EXPONENT, out=c[6].copy(), where=subsonic) * np.sqrt(c[0] - q)
 
 
-def _sqrt_law(p_up, ratio, c):
+def _sqrt_law(p_up, ratio, c, conductance):
     return np.sqrt(p_up * (c[0] - ratio))
 
 

@@ -52,10 +52,11 @@ def check_dt(dt) -> float:
     return dt
 
 
-def ramp(x, target, rate, dt):
-    """Move x linearly toward `target` at `rate` (1/s), stopping there: (mean over dt, end value)."""
-    limit = rate * dt
-    step = np.minimum(np.maximum(target - x, -limit), limit)
+def ramp(x, target, rate, dt, limits=None):
+    """Move x linearly toward `target` at `rate` (1/s), stopping there: (mean over dt, end value).
+    `limits`: (-rate dt, rate dt) if the caller keeps them."""
+    low, high = (-(rate * dt), rate * dt) if limits is None else limits
+    step = np.minimum(np.maximum(target - x, low), high)
     end = x + step
     moving = np.abs(step) / rate  # s spent moving (<= dt)
     return (moving * (x + end) / 2 + (dt - moving) * end) / dt, end
@@ -218,6 +219,7 @@ class PressureRegulator(Valve):
         self._command = np.zeros((self.worlds, self.n))
         self._target = np.zeros((self.worlds, self.n))
         self._supply_w = per_world(self.supply_pressure, self.worlds)
+        self._lowest_supply = float(np.min(self.supply_pressure))  # Pa gauge, of the fast path in set_command
         self._atm_w, self._zero_w = np.full((self.worlds, self.n), P_ATM), np.zeros((self.worlds, self.n))
         self.reset()
 
@@ -226,6 +228,13 @@ class PressureRegulator(Valve):
         self._target[ids] = 0.0
 
     def set_command(self, u) -> None:
+        array = np.array(u, dtype=float)
+        if array.shape == (self.worlds, self.n):  # fast path: finite and in [0, supply], which the clip keeps
+            low, high = np.minimum.reduce(array, axis=None), np.maximum.reduce(array, axis=None)
+            if low >= 0.0 and high <= self._lowest_supply:
+                self._command = array
+                self._memos.clear()
+                return
         self._command = np.minimum(np.maximum(self._command_array(u), 0.0), self.supply_pressure)
         self._memos.clear()
 
@@ -440,11 +449,17 @@ class SwitchingValve(Valve):
         """Latch the selected line per muscle; the target opening of each line, shape (W, k, n)."""
         self._selected = selected
         self._target = (self._line_index == selected[:, None, :]).astype(float)
-        self._settled = np.array_equal(self._opening, self._target)
+        self._settled = np.count_nonzero(self._opening == self._target) == self._target.size  # np.array_equal
 
     def set_command(self, u) -> None:
-        u = self._command_array(u)
         k = self.line_pressures.shape[0]
+        array = np.asarray(u)
+        if array.dtype.kind in "iu" and array.shape == (self.worlds, self.n):  # integers: only the range to check
+            if np.minimum.reduce(array, axis=None) >= -1 and np.maximum.reduce(array, axis=None) <= k - 1:
+                self._command = array.astype(int)  # a new array (`_mass_flows` tells commands by identity)
+                self._memos.clear()
+                return
+        u = self._command_array(u)
         _reject(
             u, (u == np.round(u)) & (u >= -1) & (u <= k - 1), f"command must be integers in [-1, {k - 1}] (-1 closed)"
         )
@@ -458,9 +473,14 @@ class SwitchingValve(Valve):
         if self._settled:  # every opening at its target (exactly 0 or 1): the ramp would keep it
             mean = self._opening
         else:  # a settled world's ramp keeps its openings exactly
-            rate = self._memo("rate", lambda: 1.0 / self.switching_time[:, None, :], dt)
-            mean, self._opening = ramp(self._opening, self._target, rate, dt)
-            self._settled = bool((self._opening == self._target).all())
+
+            def ramp_rate():  # 1/s, and the ramp's limits per step
+                rate = 1.0 / self.switching_time[:, None, :]
+                return rate, (-(rate * dt), rate * dt)
+
+            rate, limits = self._memo("rate", ramp_rate, dt)
+            mean, self._opening = ramp(self._opening, self._target, rate, dt, limits)
+            self._settled = np.count_nonzero(self._opening == self._target) == self._target.size
         # world-shaped (W, k, n) operands: the same operations as with broadcasting, on numpy's fast path
         chamber = self._chamber
         chamber[...] = p_abs[:, None, :]
@@ -578,10 +598,12 @@ class PWMValvePair(Valve):
         if array.shape == (self.worlds, self.n, 2) and array.size:  # fast path: finite and in [0, 1]
             if np.minimum.reduce(array, axis=None) >= 0.0 and np.maximum.reduce(array, axis=None) <= 1.0:
                 self._command = array
+                self._memos.clear()
                 return
         u = self._command_array(u, (2,))
         _reject(u, (u >= 0.0) & (u <= 1.0), "command (duty) must lie in [0, 1]")
         self._command = u
+        self._memos.clear()
 
     def mean_opening(self, t: np.ndarray, dt: float) -> np.ndarray:
         """Advance both spools of every world over [t, t+dt] (s, t of shape (W,)); their mean
@@ -707,9 +729,11 @@ class PWMValvePair(Valve):
 
     def _flows(self, opening, p_abs) -> Flows:
         cd, sqrt_t, rho = self._flow_constants  # (W, n) arrays of cd, sqrt(T), RHO_ANR: same-shape operands
-        if self.flow == "orifice":
-            flow = orifice_flow(*self._ports.at(p_abs), (cd * self.area / sqrt_t)[..., None] * opening)
-        else:
-            flow = sqrt_flow(*self._ports.at(p_abs), (rho * self.av)[..., None] * opening)
+
+        def conductance():  # of a fully open valve, (W, n, 1)
+            return (cd * self.area / sqrt_t if self.flow == "orifice" else rho * self.av)[..., None]
+
+        law = orifice_flow if self.flow == "orifice" else sqrt_flow
+        flow = law(*self._ports.at(p_abs), self._memo("conductance", conductance, None) * opening)
         into = flow[..., 0]
         return into - flow[..., 1], np.maximum(into, self._zero_w)

@@ -202,7 +202,9 @@ def tip_position(theta1, theta2, leg: CyclicLeg = LEG) -> np.ndarray:
     shank = phi + np.asarray(theta2, float)
     x = leg.thigh_length * np.cos(phi) + leg.shank_length * np.cos(shank)
     y = -(leg.thigh_length * np.sin(phi) + leg.shank_length * np.sin(shank))
-    return np.stack([x, y], axis=-1)
+    tip = np.empty(np.shape(x) + (2,))  # np.stack([x, y], axis=-1) without its overhead per call
+    tip[..., 0], tip[..., 1] = x, y
+    return tip
 
 
 def jacobian(theta1: float, theta2: float, leg: CyclicLeg = LEG) -> np.ndarray:

@@ -208,7 +208,8 @@ def spastic_torque(velocity, gain, threshold):
     """Resistive torque (N m) of spasticity: -gain (|ω| - threshold) sign(ω) above the threshold;
     elementwise (velocity in rad/s, gain in N m s/rad, threshold in rad/s)."""
     excess = np.maximum(np.abs(velocity) - threshold, 0.0)
-    return -gain * excess * np.sign(velocity)
+    # -gain excess sign(ω) with one operation less: the same values (a zero's sign aside, at ω = 0)
+    return np.copysign(gain * excess, -velocity)
 
 
 class SafeTrajectoryPlanner:
@@ -274,12 +275,13 @@ class SafeTrajectoryPlanner:
         the desired angles (rad) and speeds (rad/s), (W,) each (copies)."""
         d = self.damping(torque)
         limit = d <= 0.0
-        if limit.any():
+        if np.count_nonzero(limit):
             self.direction = np.where(limit, -self.direction, self.direction)
             d = np.where(limit, self.damping(torque), d)
         factor = np.where(d >= 1.0, 1.0, np.maximum(d, 0.0) ** self.k_d)
         self.speed = self.direction * self.v_max * factor
-        self.angle = np.clip(self.angle + self.speed * dt, -self.angle_limit, self.angle_limit)
+        # np.clip's values by two ufunc calls (np.clip's Python dispatch costs more than both)
+        self.angle = np.minimum(np.maximum(self.angle + self.speed * dt, -self.angle_limit), self.angle_limit)
         return self.angle.copy(), self.speed.copy()
 
 
