@@ -3,7 +3,10 @@
 Per env id:
   - batch: N worlds (`--worlds`, default 64) on all cores, aggregate env steps/s of the vector env
     with seeded random actions, beside `mujoco.batch` stepping the same model, worlds, threads and
-    substeps with the PAM bias held fixed (physics alone). Target: ratio >= 0.6.
+    substeps with the PAM bias held fixed (physics alone). Target: ratio >= 0.6. Also the split of
+    the env's run: ms inside `Batch.step` (its physics, one call per pneumatic step) and outside
+    (the bank, valves, task, sensors, bookkeeping), and "bound", native / inside: the ratio the
+    env would reach with no work outside `Batch.step`.
   - one world: `gym.make` steps/s beside `mj_step` of the same model over the same substeps;
     with `--old TREE` (a checkout of the pre-batched code) the same pair for it, in a subprocess,
     interleaved with ours. Target: ours >= the old env's steps/s, compared as ratios to native.
@@ -37,20 +40,42 @@ def best(run, repeats: int) -> float:
     return min(run() for _ in range(repeats))
 
 
-def vector_rate(env_id: str, worlds: int, steps: int, repeats: int) -> tuple[float, float]:
-    """(env steps/s of the vector env, of native `mujoco.batch` physics) for `worlds` worlds."""
+class TimedBatch:
+    """A `mujoco.batch.Batch` whose `step` calls add their wall time to `seconds`."""
+
+    def __init__(self, batch):
+        self.batch, self.seconds = batch, 0.0
+
+    def __getattr__(self, name):
+        return getattr(self.batch, name)
+
+    def step(self, *args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return self.batch.step(*args, **kwargs)
+        finally:
+            self.seconds += time.perf_counter() - start
+
+
+def vector_rate(env_id: str, worlds: int, steps: int, repeats: int) -> tuple[float, float, float, float]:
+    """(env steps/s of the vector env, of native `mujoco.batch` physics, s of the env's best run
+    inside `Batch.step`, s outside) for `worlds` worlds."""
     venv = gym.make_vec(env_id, num_envs=worlds, vectorization_mode="vector_entry_point", nthread=0)
     venv.action_space.seed(0)
     actions = [venv.action_space.sample() for _ in range(steps)]
+    batch, physics = venv.unwrapped.batch, venv.unwrapped.physics
+    timed = TimedBatch(physics.batch)
 
     def run_env():
         venv.reset(seed=0)
+        physics.batch, timed.seconds = timed, 0.0
         start = time.perf_counter()
         for action in actions:
             venv.step(action)
-        return time.perf_counter() - start
+        elapsed = time.perf_counter() - start
+        physics.batch = timed.batch
+        return elapsed, timed.seconds
 
-    batch, physics = venv.unwrapped.batch, venv.unwrapped.physics
     substeps = batch.pneumatic_per_control * physics.physics_per_pneumatic
 
     def run_native():
@@ -61,9 +86,10 @@ def vector_rate(env_id: str, worlds: int, steps: int, repeats: int) -> tuple[flo
         return time.perf_counter() - start
 
     run_env()  # warm up
-    rates = worlds * steps / best(run_env, repeats), worlds * steps / best(run_native, repeats)
+    elapsed, inside = min(run_env() for _ in range(repeats))
+    native = best(run_native, repeats)
     venv.close()
-    return rates
+    return worlds * steps / elapsed, worlds * steps / native, inside, elapsed - inside
 
 
 def single_rate(env_id: str, steps: int, repeats: int) -> tuple[float, float]:
@@ -125,8 +151,12 @@ print(json.dumps([steps / min(run_env() for _ in range(repeats)), steps / min(ru
 
 def old_rate(tree: str, env_id: str, steps: int, repeats: int) -> tuple[float, float]:
     old_id = env_id.rsplit("-v", 1)[0] + "-v0"  # the pre-batched tree registers the -v0 ids
-    out = subprocess.run([sys.executable, "-c", OLD_PROBE, tree, old_id, str(steps), str(repeats)],
-                         capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", OLD_PROBE, tree, old_id, str(steps), str(repeats)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     return tuple(json.loads(out.stdout.strip().splitlines()[-1]))
 
 
@@ -142,8 +172,12 @@ def ppo_rate(env_id: str, steps: int) -> float:
     rollout = int(config["n_steps"]) * int(config["n_envs"])
     budget = rollout * max(2, steps // rollout)
     with tempfile.TemporaryDirectory() as folder:
-        run = RunDir.create(f"{folder}/run", {"env_id": env_id, "algo": "ppo", "seed": 0, "budget": budget,
-                                              "env_kwargs": {}}, config, None)
+        run = RunDir.create(
+            f"{folder}/run",
+            {"env_id": env_id, "algo": "ppo", "seed": 0, "budget": budget, "env_kwargs": {}},
+            config,
+            None,
+        )
         start = time.perf_counter()
         run_rl(run, env_id, "ppo", 0, budget, config | {"checkpoint_every": budget}, progress=False)
         return budget / (time.perf_counter() - start)
@@ -160,8 +194,9 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 
 
 def resident_mib(env_id: str, worlds: int) -> float:
-    out = subprocess.run([sys.executable, "-c", MEMORY_PROBE, env_id, str(worlds)], capture_output=True, text=True,
-                         check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", MEMORY_PROBE, env_id, str(worlds)], capture_output=True, text=True, check=True
+    )
     return int(out.stdout.strip().splitlines()[-1]) / 1024
 
 
@@ -176,17 +211,23 @@ def main() -> None:
     parser.add_argument("--memory", action="store_true", help="resident memory of 4,096 BipedWalk worlds")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
-    head = (f"| env | {args.worlds} worlds steps/s | native batch steps/s | ratio | 1 world steps/s | "
-            f"native 1 steps/s | ratio |")
+    head = (
+        f"| env | {args.worlds} worlds steps/s | native batch steps/s | ratio | in Batch.step ms | outside ms | "
+        f"bound | 1 world steps/s | native 1 steps/s | ratio |"
+    )
     if args.old:
         head += " old 1 world steps/s | old native | old ratio |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     for env_id in args.ids:
-        env_rate, native_rate = vector_rate(env_id, args.worlds, args.steps, args.repeats)
+        env_rate, native_rate, inside, outside = vector_rate(env_id, args.worlds, args.steps, args.repeats)
+        bound = args.worlds * args.steps / inside / native_rate  # the ratio with nothing outside Batch.step
         one, one_native = single_rate(env_id, args.steps, args.repeats)
-        row = (f"| {env_id} | {env_rate:,.0f} | {native_rate:,.0f} | {env_rate / native_rate:.2f} | {one:,.0f} | "
-               f"{one_native:,.0f} | {one / one_native:.2f} |")
+        row = (
+            f"| {env_id} | {env_rate:,.0f} | {native_rate:,.0f} | {env_rate / native_rate:.2f} | "
+            f"{inside * 1e3:,.0f} | {outside * 1e3:,.0f} | {bound:.2f} | "
+            f"{one:,.0f} | {one_native:,.0f} | {one / one_native:.2f} |"
+        )
         if args.old:
             old, old_native = old_rate(args.old, env_id, args.steps, args.repeats)
             row += f" {old:,.0f} | {old_native:,.0f} | {old / old_native:.2f} |"
@@ -195,8 +236,10 @@ def main() -> None:
         for env_id in ("PAM/KneeExo-v1", "PAM/BipedWalk-v1"):
             print(f"PPO end to end on {env_id}: {ppo_rate(env_id, 50_000):,.0f} env steps/s", flush=True)
     if args.memory:
-        print(f"4,096 BipedWalk worlds: {resident_mib('PAM/BipedWalk-v1', 4096):,.0f} MiB resident "
-              f"(this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:,.0f} MiB)")
+        print(
+            f"4,096 BipedWalk worlds: {resident_mib('PAM/BipedWalk-v1', 4096):,.0f} MiB resident "
+            f"(this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:,.0f} MiB)"
+        )
 
 
 if __name__ == "__main__":

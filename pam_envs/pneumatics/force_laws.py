@@ -43,8 +43,8 @@ class ForceLaw:
         force, slope = self._raw(np.asarray(p_gauge, dtype=float), np.asarray(length, dtype=float))
         zero = self._zero
         pulling = force > zero
-        if np.count_nonzero(pulling) == pulling.size:  # every muscle pulls: the clip and the mask keep them
-            return force, slope
+        if np.count_nonzero(pulling) == pulling.size and np.shape(slope) == pulling.shape:
+            return force, slope  # every muscle pulls: the clip and the mask (and its broadcast) keep them
         return np.maximum(force, zero), slope * pulling
 
     def force(self, p_gauge, length):
