@@ -43,7 +43,7 @@ class ForceLaw:
         force, slope = self._raw(np.asarray(p_gauge, dtype=float), np.asarray(length, dtype=float))
         zero = self._zero
         pulling = force > zero
-        if np.count_nonzero(pulling) == pulling.size and np.shape(slope) == pulling.shape:
+        if np.count_nonzero(pulling) == pulling.size and slope.shape == pulling.shape:
             return force, slope  # every muscle pulls: the clip and the mask (and its broadcast) keep them
         return np.maximum(force, zero), slope * pulling
 
