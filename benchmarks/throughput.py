@@ -161,12 +161,18 @@ def old_rate(tree: str, env_id: str, steps: int, repeats: int) -> tuple[float, f
 
 
 def ppo_rate(env_id: str, steps: int) -> float:
-    """Env steps/s of `pam-envs train --algo ppo`'s learner (collection + updates), shipped config."""
+    """Env steps/s of `pam-envs train --algo ppo`'s learner (collection + updates), shipped config:
+    the env and the model built, then the training, timed together; the one-time imports of a
+    process are not (torch loads its compiler stack, seconds, when the first optimizer is made)."""
     import tempfile
+
+    import torch
 
     from pam_envs.training.rl import run_rl
     from pam_envs.training.runs import RunDir
     from pam_envs.training.train import load_config
+
+    torch.optim.Adam([torch.zeros(1, requires_grad=True)])  # the imports, outside the timing
 
     config = load_config("ppo", env_id)
     rollout = int(config["n_steps"]) * int(config["n_envs"])
@@ -234,7 +240,8 @@ def main() -> None:
         print(row, flush=True)
     if args.ppo:
         for env_id in ("PAM/KneeExo-v1", "PAM/BipedWalk-v1"):
-            print(f"PPO end to end on {env_id}: {ppo_rate(env_id, 50_000):,.0f} env steps/s", flush=True)
+            rate = max(ppo_rate(env_id, 50_000) for _ in range(args.repeats))  # the best run: the machine is shared
+            print(f"PPO end to end on {env_id}: {rate:,.0f} env steps/s", flush=True)
     if args.memory:
         print(
             f"4,096 BipedWalk worlds: {resident_mib('PAM/BipedWalk-v1', 4096):,.0f} MiB resident "
