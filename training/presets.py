@@ -101,7 +101,7 @@ PRESETS = {
     ),
     # The reference leaderboard: 5 seeds, RL to where its learning curves flatten (>= 2M PPO, 500k
     # SAC env steps), GA (Tomori2018 Table 2's 18 generations) and CMA-ES with a 10x row each, a
-    # domain-randomized PPO row. About 60M PPO and 15M SAC env steps: days on 2 cores, hours on a
+    # domain-randomized PPO row. About 120M PPO and 15M SAC env steps: days on 2 cores, hours on a
     # Ray cluster (`pam-envs bench --preset full --backend ray --address ADDR`).
     "full": Preset(
         "full",
