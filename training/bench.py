@@ -19,13 +19,11 @@ from pathlib import Path
 from .agents import baseline_names
 from .backends import run_jobs
 from .evaluate import available_env_ids, check_env, check_workers, evaluate
-from .leaderboard import slug, write_leaderboard
+from .leaderboard import ROBUSTNESS, slug, write_leaderboard
 from .presets import Preset, Trained
 from .runs import atomic_write_json, package_versions, progress_bar, read_json
 from .train import load_config, train, validate
 from .variants import env_variants, variant_kwargs
-
-ROBUSTNESS = "robustness"  # the folder of an env's robustness results
 
 
 def _eval_job(env_id: str, agent: str, seed: int, episodes: int, env_kwargs: dict, trajectory: bool, path: Path) -> str:

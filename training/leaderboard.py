@@ -40,6 +40,7 @@ from .evaluate import mean_ci95
 from .runs import RunDir, atomic_write_json, atomic_write_text
 from .variants import METRICS, NAMES, env_variants, variant_table
 
+ROBUSTNESS = "robustness"  # the folder of an env's robustness results
 PLOTS = "plots"  # the plot folder of a Markdown file `X.md` is `X-plots/`
 Robustness = dict[str, dict[str, float | None]]  # agent label -> variant -> the env's paper metric
 VERSION_KEYS = ("python", "numpy", "mujoco", "gymnasium", "stable-baselines3", "torch", "pam-envs")
@@ -253,7 +254,7 @@ def env_records(out: Path, env_id: str, groups: dict[str, list[dict]]) -> list[d
 def load_robustness(out: Path, env_id: str) -> dict[str, dict[str, list[dict]]]:
     """agent label -> variant -> its robustness results (one per seed, sorted by seed)."""
     groups: dict[str, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
-    for path in sorted((out / slug(env_id) / "robustness").glob("*/seed*/*.json")):
+    for path in sorted((out / slug(env_id) / ROBUSTNESS).glob("*/seed*/*.json")):
         result = json.loads(path.read_text())
         groups[result["label"]][result["variant"]].append(result)
     return {label: {v: sorted(rs, key=lambda r: r["seed"]) for v, rs in by.items()} for label, by in groups.items()}

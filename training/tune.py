@@ -28,7 +28,7 @@ import yaml
 from .agents import RL_ALGOS
 from .evaluate import EVAL_SEED_BASE, make_vec, run_episodes, train_seed
 from .runs import RunDir, RunFolderError, atomic_write_json, atomic_write_text, progress_bar, read_json
-from .train import load_config, validate
+from .train import _positive_int, load_config, validate
 
 TUNING_SEED = 999_983  # tuning seeds are train_seed(TUNING_SEED, j): the training side of the seeds
 FORMAT = "pam-envs tuning 1"
@@ -87,12 +87,6 @@ def tuning_seeds(episodes: int) -> list[int]:
     return seeds
 
 
-def _positive(flag: str, value, what: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise ValueError(f"{flag}: must be an integer >= 1 ({what}), got {value!r}")
-    return int(value)
-
-
 def _suggest(algo: str, seed: int, k: int, done: list[dict]) -> dict:
     """Trial k's settings: TPE seeded with (seed, k) over the finished trials `done`."""
     import optuna
@@ -138,8 +132,8 @@ def tune(
 
     if algo not in RL_ALGOS:
         raise ValueError(f"--algo: tuning is for {', '.join(RL_ALGOS)}, got {algo!r}")
-    trials = _positive("--trials", trials, "Optuna trials")
-    episodes = _positive("--episodes", episodes, "tuning episodes per trial")
+    trials = _positive_int("--trials", trials, "Optuna trials")
+    episodes = _positive_int("--episodes", episodes, "tuning episodes per trial")
     env_kwargs = dict(env_kwargs or {})
     base = load_config(algo, env_id) if config is None else dict(config)
     space = search_spaces()[algo]

@@ -32,6 +32,7 @@ The leaderboard's robustness table shows each env's paper metric (`METRICS`) per
 
 from __future__ import annotations
 
+import functools
 import importlib
 import math
 
@@ -42,6 +43,7 @@ DRIFT_STD = 0.05  # relative std of the drift variant (the GA experiments' drift
 LATENCY_MS = 5.0  # ms of the latency variant, rounded up to whole control steps
 
 
+@functools.cache
 def control_dt(env_id: str) -> float:
     """The control step (s) of `env_id` at its default kwargs, from its task (the one source)."""
     module, prefix, _ = pam_envs.ENV_SPECS[env_id]
