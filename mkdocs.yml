@@ -48,6 +48,7 @@ nav:
   - CLI: cli.md
   - Results:
       - Leaderboard: results/leaderboard.md
+      - PPO learning curves: results/learning_curves.md
       - MuscleBench: results/muscle_bench.md
       - CyclicLeg: results/cyclic_leg.md
       - WristOrthosis: results/wrist_orthosis.md

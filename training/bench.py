@@ -45,7 +45,7 @@ def _train_job(
 ) -> str:
     """Train `row` (with its `train_kwargs` on top of `env_kwargs`), evaluate it under
     `env_kwargs`; eval.json gets the row's label."""
-    algo, budget, train_kwargs = row.algo, row.budget, env_kwargs | row.train_kwargs
+    algo, budget, train_kwargs = row.algo, row.budget_for(env_id), env_kwargs | row.train_kwargs
     command = f"pam-envs train --env {env_id} --algo {algo} --seed {seed} --budget {budget} --out {run_dir}"
     resumed = (Path(run_dir) / "checkpoint.json").exists()  # the wall time is then the last part only
     start = time.perf_counter()
@@ -201,7 +201,8 @@ def bench(
     for fn, args in todo:  # every run folder is checked before any job writes (another run, pickles)
         if fn is _train_job:
             env_id, row, seed, config, episodes, env_kwargs, _, run_dir = args
-            validate(env_id, row.algo, seed, row.budget, run_dir, config, env_kwargs | row.train_kwargs, episodes, 1)
+            budget = row.budget_for(env_id)
+            validate(env_id, row.algo, seed, budget, run_dir, config, env_kwargs | row.train_kwargs, episodes, 1)
             check_env(env_id, env_kwargs)  # its evaluations' env
     bar = progress_bar(progress, len(todo) + len(later), 0, f"bench {preset.name} ({backend})", "job")
 

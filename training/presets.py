@@ -27,16 +27,22 @@ class Trained:
     """One trained row of the leaderboard: `algo` trained for `budget` (env steps or generations),
     its row and run folders named `label` (default: the algorithm); `train_kwargs` are env kwargs
     set while it trains only (its evaluations, robustness included, use the preset's): e.g.
-    domain randomization, ``{"randomize": 0.1}``."""
+    domain randomization, ``{"randomize": 0.1}``; `budgets`: env id -> that env's budget where
+    it differs (an env whose learning curve flattens later)."""
 
     algo: str
     budget: int
     label: str = ""
     train_kwargs: dict = field(default_factory=dict)
+    budgets: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if not self.label:
             object.__setattr__(self, "label", self.algo)
+
+    def budget_for(self, env_id: str) -> int:
+        """The row's budget on `env_id`."""
+        return self.budgets.get(env_id, self.budget)
 
 
 @dataclass(frozen=True)
@@ -78,6 +84,10 @@ LEADERBOARD_ENV_KWARGS = {"PAM/WristOrthosis-v1": {"action_mode": "pressure"}}
 
 
 DOMAIN_RANDOMIZATION = {"randomize": 0.1}  # the ppo_dr row trains under it (evaluated on the nominal env)
+# The full preset's PPO budget where 2M env steps is short: QuadrupedLeg's return still rose 3 % of
+# its rise from 2M to 4M (experiments/ppo_plateau.py, docs/results/learning_curves.md); every other
+# env's curve is flat by 2M (BipedWalk's at a policy that falls).
+PPO_BUDGETS = {"PAM/QuadrupedLeg-v1": 4_000_000}
 
 PRESETS = {
     # Minutes on 2 cores: a smoke run of the whole pipeline, not a result.
@@ -99,10 +109,10 @@ PRESETS = {
         per_env_kwargs=LEADERBOARD_ENV_KWARGS,
         robustness_seeds=(0, 1, 2),
     ),
-    # The reference leaderboard: 5 seeds, RL to where its learning curves flatten (>= 2M PPO, 500k
-    # SAC env steps), GA (Tomori2018 Table 2's 18 generations) and CMA-ES with a 10x row each, a
-    # domain-randomized PPO row. About 120M PPO and 15M SAC env steps: days on 2 cores, hours on a
-    # Ray cluster (`pam-envs bench --preset full --backend ray --address ADDR`).
+    # The reference leaderboard: 5 seeds, RL to where its learning curves flatten (2M PPO env steps,
+    # 4M on QuadrupedLeg; 500k SAC), GA (Tomori2018 Table 2's 18 generations) and CMA-ES with a 10x
+    # row each, a domain-randomized PPO row. About 140M PPO and 15M SAC env steps: days on 2 cores,
+    # hours on a Ray cluster (`pam-envs bench --preset full --backend ray --address ADDR`).
     "full": Preset(
         "full",
         seeds=(0, 1, 2, 3, 4),
@@ -112,9 +122,9 @@ PRESETS = {
             Trained("ga", 180, "ga_10x"),
             ("cmaes", 18),
             Trained("cmaes", 180, "cmaes_10x"),
-            ("ppo", 2_000_000),
+            Trained("ppo", 2_000_000, budgets=PPO_BUDGETS),
             ("sac", 500_000),
-            Trained("ppo", 2_000_000, "ppo_dr", DOMAIN_RANDOMIZATION),
+            Trained("ppo", 2_000_000, "ppo_dr", DOMAIN_RANDOMIZATION, budgets=PPO_BUDGETS),
         ),
         per_env_kwargs=LEADERBOARD_ENV_KWARGS,
         robustness_seeds=(0, 1, 2, 3, 4),

@@ -162,3 +162,21 @@ def test_preset_rows_need_their_own_labels_and_bench_names_them():
     ]
     with pytest.raises(ValueError, match="--train: 'ppo_x'"):
         PRESETS["full"].row("ppo_x")
+
+
+def test_a_row_trains_an_env_of_its_own_budget_for_that_budget(tmp_path):
+    """`Trained.budgets`: the env listed trains for its budget, every other for the row's."""
+    row = Trained("ppo", 64, budgets={BENCH: 96})
+    assert row.budget_for(BENCH) == 96 and row.budget_for("PAM/Other-v0") == 64
+    preset = Preset(
+        "budgets",
+        seeds=(0,),
+        eval_episodes=1,
+        train=(row,),
+        overrides=DR_PRESET.overrides,
+        env_kwargs={"max_episode_steps": 40},
+    )
+    bench(preset, tmp_path, [BENCH], workers=1, progress=False)
+    folder = tmp_path / slug(BENCH) / "ppo" / "seed0"
+    assert json.loads((folder / "run.json").read_text())["budget"] == 96
+    assert json.loads((folder / "eval.json").read_text())["train_env_steps"] >= 96
