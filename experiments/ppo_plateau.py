@@ -43,30 +43,30 @@ def binned(steps, returns, width: int = BIN) -> tuple[np.ndarray, np.ndarray]:
     return (bins + 1.0) * width, np.array([np.median(returns[index == b]) for b in bins])
 
 
-def plateau(ends, means, levels=LEVELS) -> dict:
-    """Where a binned learning curve flattens: `start` (the first bin's mean), `final` (the mean
-    of the last 10 % of the bins, at least one), `reached_at` (per share s of `levels`, env steps:
-    the end of the first bin from which the curve stays at or beyond start + s x the rise to
-    final) and `late_gain` (the share of the rise gained after half the budget: final minus the
-    curve at half, over the rise; 0 on a flat curve)."""
-    ends, means = np.asarray(ends, dtype=float), np.asarray(means, dtype=float)
-    last = max(1, int(round(FINAL_SHARE * means.size)))
-    start, final = float(means[0]), float(means[-last:].mean())
+def plateau(ends, values, levels=LEVELS) -> dict:
+    """Where a binned learning curve (`values` at the bins' `ends`) flattens: `start` (the first
+    bin's value), `final` (the mean of the last 10 % of the bins, at least one), `reached_at` (per
+    share s of `levels`, env steps: the end of the first bin from which the curve stays at or
+    beyond start + s x the rise to final) and `late_gain` (the share of the rise gained after half
+    the budget: final minus the curve at half, over the rise; 0 on a flat curve)."""
+    ends, values = np.asarray(ends, dtype=float), np.asarray(values, dtype=float)
+    last = max(1, int(round(FINAL_SHARE * values.size)))
+    start, final = float(values[0]), float(values[-last:].mean())
     rise = final - start
     if rise == 0.0:
         return {"start": start, "final": final, "reached_at": {s: float(ends[0]) for s in levels}, "late_gain": 0.0}
-    progress = (means - start) / rise
+    progress = (values - start) / rise
     reached = {}
     for share in levels:
         below = np.flatnonzero(progress < share)
-        reached[share] = float(ends[0 if below.size == 0 else min(int(below[-1]) + 1, means.size - 1)])
-    half = float(np.interp(ends[-1] / 2, ends, means))
+        reached[share] = float(ends[0 if below.size == 0 else min(int(below[-1]) + 1, values.size - 1)])
+    half = float(np.interp(ends[-1] / 2, ends, values))
     return {"start": start, "final": final, "reached_at": reached, "late_gain": (final - half) / rise}
 
 
 def run_env(env_id: str, out: Path, seeds: list[int], budget: int, episodes: int) -> dict:
-    """Train (or resume) PPO on `env_id` into out/<env>/ppo-<budget>/seed<k> for each seed, evaluate each run
-    and the baselines on that seed's evaluation episodes: a row of the page."""
+    """Train (or resume) PPO on `env_id` into out/<env>/ppo-<budget>/seed<k> for each seed, evaluate
+    each run and the baselines on that seed's evaluation episodes: a row of the page."""
     env_kwargs = LEADERBOARD_ENV_KWARGS.get(env_id, {})
     runs, curves, walls = [], [], []
     for seed in seeds:
